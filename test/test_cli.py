@@ -1,0 +1,64 @@
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def tiltrotor(*args):
+    return subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", *args], capture_output=True, text=True)
+
+
+def test_trim_json_has_every_field():
+    run = tiltrotor("trim", "--speed", "44", "--flight-path-angle", "8", "--nacelle", "70", "--acceleration", "0.2",
+                    "--json")
+    assert run.returncode == 0, run.stderr
+    data = json.loads(run.stdout)
+    for key in ["status", "thrust_lb", "thrust_coefficient", "stick_in", "pitch_deg", "power_required_hp",
+                "induced_velocity_ft_s", "download_lb", "residual_norm"]:
+        assert key in data
+    assert data["status"] == "trimmed" and data["residual_norm"] < 1e-8
+    assert 1500 < data["power_required_hp"] < 3100
+
+
+@pytest.mark.parametrize("args, code, fragment", [
+    (["trim", "--speed", "40", "--nacelle", "120"], 2, "nacelle angle = 120 deg is outside the valid range 0 to 95"),
+    (["trim", "--speed", "40", "--nacelle", "90", "--weight", "-100"], 2, "weight_lb = -100 lb"),
+    (["trim", "--speed", "20", "--nacelle", "0"], 1, "no trim at speed 20 kn"),
+    (["trim", "--speed", "40", "--nacelle", "90", "--set", "k_ind=9"], 2, "valid range 1 to 1.5"),
+    (["params", "--set", "bogus=1"], 2, "unknown parameter 'bogus'"),
+])
+def test_bad_input_exits_non_zero_with_a_clear_message(args, code, fragment):
+    run = tiltrotor(*args)
+    assert run.returncode == code
+    assert fragment in run.stderr
+
+
+def test_power_curve_writes_json_and_plot_with_a_bucket(tmp_path):
+    run = tiltrotor("power-curve", "--nacelle", "90", "60", "--weight", "13000", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    data = json.loads((tmp_path / "power_curve.json").read_text())
+    assert (tmp_path / "power_curve.png").stat().st_size > 10_000
+    for curve in data["curves"]:
+        trimmed = [p for p in curve["points"] if p["status"] == "trimmed"]
+        powers = [p["power_required_hp"] for p in trimmed]
+        low = curve["minimum_power"]
+        assert 40 <= low["speed_kn"] <= 110  # a bucket, not a monotone curve
+        assert powers[0] > low["power_required_hp"] * 1.5 and powers[-1] > low["power_required_hp"]
+    hover = data["curves"][0]["points"][0]
+    assert hover["speed_kn"] == 0 and 1900 < hover["power_required_hp"] < 2300
+
+
+def test_power_curve_refuses_an_unwritable_folder(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("keep me")
+    run = tiltrotor("power-curve", "--out", str(blocker))
+    assert run.returncode == 2 and "not a folder" in run.stderr
+    assert blocker.read_text() == "keep me"
+
+
+def test_fit_figures_are_generated(tmp_path):
+    run = tiltrotor("fit-figures", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    names = sorted(p.name for p in tmp_path.glob("*.png"))
+    assert names == ["fit_fuselage.png", "fit_tail_downwash.png", "fit_wing.png", "fit_wing_moment.png"]

@@ -1,0 +1,64 @@
+import json
+import subprocess
+import sys
+
+import pytest
+
+from tiltrotor_advisor.parameters import ParameterError, Parameters, aircraft_constants
+
+VARIED_BY_LATER_STUDIES = ["weight_lb", "k_ind", "blade_cd", "eta_p", "rotor_inertia", "p_oei_hp", "pilot_delay_s"]
+
+
+def test_nominal_values_are_valid_and_match_the_spec():
+    p = Parameters().validate()
+    assert (p.weight_lb, p.k_ind, p.blade_cd, p.eta_p, p.p_oei_hp, p.pilot_delay_s) == (
+        14000.0, 1.15, 0.015, 0.95, 1250.0, 1.0)
+    assert p.rotor_speed_rad_s == 61.68 and p.solidity == 0.089 and p.rotor_radius_ft == 12.5
+    for name in VARIED_BY_LATER_STUDIES:
+        assert name in Parameters.names()
+
+
+def test_geometry_comes_from_the_shipped_constants():
+    c = aircraft_constants()
+    p = Parameters()
+    pairs = {"pivot_aft_ft": "l_R", "pivot_above_ft": "h_R", "wing_ac_aft_ft": "l_W", "wing_ac_above_ft": "h_W",
+             "fuselage_ac_aft_ft": "l_F", "fuselage_ac_above_ft": "h_F", "tail_ac_aft_ft": "l_HS",
+             "tail_ac_above_ft": "h_HS", "mast_length_ft": "l_m", "wing_area_ft2": "S_W", "wing_chord_ft": "c_W",
+             "tail_area_ft2": "S_H", "pitch_inertia": "Iyy"}
+    for field, row in pairs.items():
+        assert getattr(p, field) == c[row], field
+
+
+def test_every_parameter_has_unit_source_and_a_range_holding_its_default():
+    for row in Parameters().table():
+        assert row["unit"] and row["source"], row["name"]
+        assert row["min"] <= row["value"] <= row["max"], row["name"]
+
+
+def test_yaml_round_trip(tmp_path):
+    changed = Parameters().with_values(k_ind=1.2, weight_lb=13000)
+    path = tmp_path / "p.yaml"
+    changed.to_yaml(path)
+    assert Parameters.from_yaml(path) == changed
+
+
+@pytest.mark.parametrize("assignment, fragment", [
+    ("k_ind=3", "k_ind = 3 - is outside its valid range 1 to 1.5"),
+    ("nope=1", "unknown parameter 'nope'"),
+    ("blade_cd=abc", "blade_cd = 'abc' is not a number (valid range 0.005 to 0.03)"),
+    ("weight_lb", "not of the form NAME=VALUE"),
+])
+def test_bad_assignments_name_the_value_and_range(assignment, fragment):
+    with pytest.raises(ParameterError) as error:
+        Parameters().with_assignments([assignment])
+    assert fragment in str(error.value)
+
+
+def test_params_cli_lists_every_name_value_unit_and_range():
+    out = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "params", "--json", "--set", "eta_p=0.9"],
+                         capture_output=True, text=True, check=True).stdout
+    rows = json.loads(out)
+    assert [r["name"] for r in rows] == Parameters.names()
+    by_name = {r["name"]: r for r in rows}
+    assert by_name["eta_p"]["value"] == 0.9
+    assert {"name", "value", "unit", "min", "max"} <= set(by_name["weight_lb"])

@@ -1,0 +1,58 @@
+"""Inflow: momentum theory (eq. 16), the vortex-ring branch (eq. 17), and power (eqs. 19-21)."""
+
+import casadi as ca
+import numpy as np
+
+from tiltrotor_advisor import rotor
+
+UC, UT = ca.SX.sym("uc"), ca.SX.sym("ut")
+INFLOW = ca.Function("v", [UC, UT], [rotor.induced_velocity_ratio(UC, UT), rotor.momentum_inflow(UC, UT),
+                                      rotor.vortex_ring_weight(UC, UT)])
+
+
+def _v(uc, ut):
+    return [float(x) for x in INFLOW(uc, ut)]
+
+
+def test_hover_inflow_is_one():
+    assert abs(_v(0.0, 0.0)[0] - 1.0) < 1e-14
+
+
+def test_axial_climb_matches_the_closed_form():
+    for uc in [0.1, 0.5, 1.0, 3.0]:
+        assert abs(_v(uc, 0.0)[0] - (-uc / 2 + np.sqrt(uc * uc / 4 + 1))) < 1e-12
+
+
+def test_momentum_inflow_satisfies_eq_16_over_the_flight_envelope():
+    uc, ut = np.meshgrid(np.linspace(-0.95, 6, 60), np.linspace(0, 12, 50))
+    v = np.array([_v(a, b)[1] for a, b in zip(uc.ravel(), ut.ravel())])
+    residual = v ** 2 * ((uc.ravel() + v) ** 2 + ut.ravel() ** 2) - 1
+    assert np.abs(residual).max() < 1e-10
+    assert np.all(v > 0)
+
+
+def test_vortex_ring_branch_is_used_inside_the_vortex_ring_state():
+    v, _, weight = _v(-1.5, 0.0)
+    assert weight > 0.999
+    assert abs(v - (-1.5) * (0.373 * 2.25 - 1.991)) < 1e-6  # Johnson's eq. (17)
+    v_out, _, weight_out = _v(-0.5, 0.0)
+    assert weight_out < 1e-6
+    assert abs(v_out - (0.25 + np.sqrt(0.0625 + 1))) < 1e-6
+
+
+def test_inflow_is_continuous_through_the_vortex_ring_boundary():
+    # from the flight side (Uc = -1 boundary) at every in-plane flow, and across the whole state for Ut >= 0.3
+    for ut, low in [(0.0, -1.9), (0.3, -3.0), (0.6, -3.0), (1.2, -3.0)]:
+        uc = np.linspace(low, -0.5, 4001)
+        v = np.array([_v(a, ut)[0] for a in uc])
+        assert np.all(np.isfinite(v))
+        assert np.abs(np.diff(v)).max() < 0.005, ut  # steps of 0.0006 in Uc: no jump
+    # both branches meet at Uc = -1 with v = (1 + sqrt 5) / 2
+    assert abs(_v(-1.0, 0.0)[0] - (1 + 5 ** 0.5) / 2) < 5e-5  # Johnson's rounded coefficients give 1.618
+
+
+def test_hover_power_at_13000_lb_is_near_the_xv15_anchor():
+    from tiltrotor_advisor.parameters import Parameters
+    from tiltrotor_advisor.trim import trim
+    result = trim(0.0, 0.0, 90.0, params=Parameters(weight_lb=13000))
+    assert 1900 < result.power_required_hp < 2300  # XV15_DATA.md: about 2,100 rotor shp

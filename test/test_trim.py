@@ -1,0 +1,57 @@
+import math
+
+import numpy as np
+import pytest
+
+from tiltrotor_advisor.parameters import GRAVITY_FT_S2, KNOT_TO_FT_S, Parameters
+from tiltrotor_advisor.trim import TrimError, trim
+
+CASES = [(0.0, 0.0, 90.0, 0.0), (60.0, 0.0, 75.0, 0.0), (44.0, 8.0, 70.0, 0.2), (120.0, 0.0, 0.0, 0.0),
+         (40.0, 8.0, 70.0, 0.2), (80.0, -3.0, 60.0, -0.1)]
+
+
+@pytest.mark.parametrize("speed, gamma, nacelle, accel", CASES)
+def test_trim_residual_is_tiny_and_the_state_is_steady(xv15, params, speed, gamma, nacelle, accel):
+    result = trim(speed, gamma, nacelle, accel, params)
+    assert result.status == "trimmed"
+    assert result.residual_norm < 1e-8
+    d = xv15.evaluate(result.state, result.control, result.power_required_hp, params)
+    alpha = math.radians(result.pitch_deg - gamma)
+    a = accel * GRAVITY_FT_S2
+    np.testing.assert_allclose(d[:4], [a * math.sin(alpha), a * math.cos(alpha), 0.0, 0.0], atol=1e-8)
+    assert abs(d[4]) < 1e-9  # power available set to the power required: rotor speed holds
+    speed_ft_s = speed * KNOT_TO_FT_S
+    assert math.isclose(math.hypot(d[5], d[6]), speed_ft_s, abs_tol=1e-9)
+    if speed > 0:
+        assert math.isclose(math.degrees(math.atan2(d[5], d[6])), gamma, abs_tol=1e-9)
+
+
+def test_heavier_needs_more_power_in_hover():
+    light = trim(0.0, 0.0, 90.0, params=Parameters(weight_lb=12000)).power_required_hp
+    heavy = trim(0.0, 0.0, 90.0, params=Parameters(weight_lb=15000)).power_required_hp
+    assert heavy > light * (15000 / 12000)  # induced power grows faster than weight
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    (dict(speed_kn=40, flight_path_angle_deg=0, nacelle_deg=100), "nacelle angle = 100 deg is outside the valid "
+                                                                  "range 0 to 95 deg"),
+    (dict(speed_kn=-1, flight_path_angle_deg=0, nacelle_deg=90), "speed = -1 kn is outside the valid range 0 to 250"),
+    (dict(speed_kn=40, flight_path_angle_deg=0, nacelle_deg=90, acceleration_g=2), "acceleration = 2 g"),
+])
+def test_bad_input_names_value_and_range(kwargs, fragment):
+    with pytest.raises(TrimError) as error:
+        trim(**kwargs)
+    assert fragment in str(error.value)
+
+
+def test_negative_weight_is_rejected():
+    with pytest.raises(ValueError) as error:
+        trim(0.0, 0.0, 90.0, params=Parameters(weight_lb=-1.0))
+    assert "weight_lb = -1 lb is outside its valid range 10000 to 16000" in str(error.value)
+
+
+def test_untrimmable_speed_names_the_limit_it_breaks():
+    with pytest.raises(TrimError) as error:
+        trim(20.0, 0.0, 0.0)  # airplane mode far below the stall speed
+    message = str(error.value)
+    assert "no trim at speed 20 kn" in message and "outside its range" in message

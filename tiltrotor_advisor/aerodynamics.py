@@ -1,0 +1,142 @@
+"""Airframe forces and pitching moment, eqs. (A1)-(A22) of MODEL.md section 4.
+
+Each surface sees the local flow (body velocity plus pitch-rate terms).  Its
+coefficient is evaluated at the flow angle plus the surface incidence, from
+cos and sin of that angle; lift is resolved normal and drag along the local
+flow angle itself (without incidence), as MODEL.md asks.  The tail also sees
+the wing downwash (scaled by ``downwash_factor``) and carries its own drag
+(``tail_drag_factor``); both factors at 0 give the paper's A1-A3.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+
+from .aero_fits import airplane_weight, xv15_coefficients
+from .smooth import sigmoid, smooth_norm, softplus
+
+SPEED_FLOOR_FT_S = 0.01  # a flow speed of zero has no direction: below this the coefficients fade out with q
+DOWNLOAD_NACELLE_CORNER_DEG = 56.0  # between the two zeros (52 and 60 deg) of the A21 bracket
+DOWNLOAD_CORNER_WIDTH = 0.01  # softplus width on the bracket and on (u_cr - u)/u_cr
+
+
+@dataclass
+class Flow:
+    """Local flow of one surface: dynamic pressure (lb/ft^2) and direction cosines of its angle."""
+
+    dynamic_pressure: object
+    cos_angle: object
+    sin_angle: object
+
+
+def local_flow(u, w, rho) -> Flow:
+    speed = smooth_norm(u, w, SPEED_FLOOR_FT_S)
+    return Flow(0.5 * rho * (u * u + w * w), u / speed, w / speed)
+
+
+def rotated(flow: Flow, angle) -> tuple:
+    """cos and sin of the flow angle plus ``angle`` (rad)."""
+    c, s = ca.cos(angle), ca.sin(angle)
+    return flow.cos_angle * c - flow.sin_angle * s, flow.sin_angle * c + flow.cos_angle * s
+
+
+def slipstream_area(u, nacelle, p):
+    """Wing area immersed in the rotor slip stream, eq. (A21), with its clamps made smooth.
+
+    As printed: S = S_ss,max [sin(a i_n) + cos(b i_n)] (u_cr - u) / u_cr for
+    i_n >= 60 deg and u < u_cr, else 0.  The bracket is zero at 60 deg (and again
+    at 52 deg); a softplus replaces max(bracket, 0) and max((u_cr - u)/u_cr, 0),
+    and a sigmoid at 56 deg, where the softplus is already ~0, removes the part
+    below 52 deg.
+    """
+    bracket = ca.sin(p.download_shape_a * nacelle) + ca.cos(p.download_shape_b * nacelle)
+    above_corner = sigmoid(nacelle - ca.pi / 180 * DOWNLOAD_NACELLE_CORNER_DEG, 0.5 * ca.pi / 180)
+    slow = softplus((p.download_critical_speed - u) / p.download_critical_speed, DOWNLOAD_CORNER_WIDTH)
+    s_max = 2.0 * p.slipstream_area_efficiency * p.rotor_radius_ft * p.wing_chord_ft
+    return s_max * above_corner * softplus(bracket, DOWNLOAD_CORNER_WIDTH) * slow
+
+
+def slipstream_area_as_printed(u, nacelle, p):
+    """Eq. (A21) with its hard clamps, for tests and plots only."""
+    bracket = ca.sin(p.download_shape_a * nacelle) + ca.cos(p.download_shape_b * nacelle)
+    s_max = 2.0 * p.slipstream_area_efficiency * p.rotor_radius_ft * p.wing_chord_ft
+    active = ca.logic_and(nacelle >= ca.pi / 3, u < p.download_critical_speed)
+    return ca.if_else(active, s_max * bracket * (p.download_critical_speed - u) / p.download_critical_speed, 0.0)
+
+
+@dataclass
+class Airframe:
+    """Aerodynamic force (body axes, lb) and moment (ft lb) with the parts worth reporting."""
+
+    force_z: object  # A_z, eq. (A1), positive down
+    force_x: object  # A_x, eq. (A2), positive forward
+    moment: object  # M, eq. (A3), positive nose-up
+    download: object  # vertical force of the slip-stream wing, lb, positive down
+    slipstream_area: object  # S_wss, ft^2
+    tail_angle: object  # rad, with downwash and incidence
+    wing_angle: object  # rad, free-stream wing, with incidence
+    tail_lift: object  # lb, normal to the local flow at the tail
+
+
+def _lift_drag_components(lift, drag, cos_a, sin_a):
+    """Body z (down) and x (forward) components of lift normal and drag along the flow."""
+    return -lift * cos_a - drag * sin_a, lift * sin_a - drag * cos_a
+
+
+def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p) -> Airframe:
+    coefficients = xv15_coefficients()
+    rho = p.air_density
+    deg = ca.pi / 180.0
+    # fuselage (A4)-(A6)
+    fus = local_flow(u - q * p.fuselage_ac_above_ft, w + q * p.fuselage_ac_aft_ft, rho)
+    lift_f = fus.dynamic_pressure * coefficients.fuselage_lift(fus.cos_angle, fus.sin_angle)
+    drag_f = fus.dynamic_pressure * coefficients.fuselage_drag(fus.cos_angle, fus.sin_angle)
+    moment_f = fus.dynamic_pressure * coefficients.fuselage_moment(fus.cos_angle, fus.sin_angle)
+    # wing in free stream and in slip stream (A7)-(A11), (A21), (A22)
+    tilt = nacelle - cyclic
+    u_w, w_w = u - q * p.wing_ac_above_ft, w + q * p.wing_ac_aft_ft
+    wfs = local_flow(u_w, w_w, rho)
+    wss = local_flow(u_w + p.slipstream_velocity_factor * induced_velocity * ca.cos(tilt),
+                     w_w - p.slipstream_velocity_factor * induced_velocity * ca.sin(tilt), rho)
+    area_ss = slipstream_area(u, nacelle, p)
+    area_fs = p.wing_area_ft2 - area_ss
+    mast_fraction = (ca.pi / 2 - nacelle) / (ca.pi / 2)
+    to_airplane = airplane_weight(mast_fraction, softplus)
+
+    def wing_coefficients(flow: Flow):
+        c, s = rotated(flow, p.wing_incidence_deg * deg)
+        return ((1 - to_airplane) * coefficients.wing_lift_helicopter(c, s)
+                + to_airplane * coefficients.wing_lift_airplane(c, s),
+                (1 - to_airplane) * coefficients.wing_drag_helicopter(c, s)
+                + to_airplane * coefficients.wing_drag_airplane(c, s))
+
+    cl_fs, cd_fs = wing_coefficients(wfs)
+    cl_ss, cd_ss = wing_coefficients(wss)
+    lift_wfs, drag_wfs = wfs.dynamic_pressure * area_fs * cl_fs, wfs.dynamic_pressure * area_fs * cd_fs
+    lift_wss, drag_wss = wss.dynamic_pressure * area_ss * cl_ss, wss.dynamic_pressure * area_ss * cd_ss
+    moment_w = (wfs.dynamic_pressure * area_fs + wss.dynamic_pressure * area_ss) * p.wing_chord_ft \
+        * coefficients.wing_moment(mast_fraction)
+    # horizontal stabilizer (A12), in the wing's downwash
+    c_wing, s_wing = rotated(wfs, p.wing_incidence_deg * deg)
+    downwash = p.downwash_factor * deg * coefficients.downwash(c_wing, s_wing, mast_fraction)
+    tail = local_flow(u - q * p.tail_ac_above_ft, w + q * p.tail_ac_aft_ft, rho)
+    cos_t, sin_t = rotated(tail, -downwash)  # local flow at the tail
+    c_hs, s_hs = rotated(Flow(0, cos_t, sin_t), p.tail_incidence_deg * deg)
+    q_hs = p.tail_efficiency * tail.dynamic_pressure
+    lift_hs = q_hs * p.tail_area_ft2 * coefficients.tail_lift(c_hs, s_hs, stick_fraction)
+    drag_hs = q_hs * p.tail_area_ft2 * p.tail_drag_factor * coefficients.tail_drag(c_hs, s_hs)
+
+    z_f, x_f = _lift_drag_components(lift_f, drag_f, fus.cos_angle, fus.sin_angle)
+    z_wfs, x_wfs = _lift_drag_components(lift_wfs, drag_wfs, wfs.cos_angle, wfs.sin_angle)
+    z_wss, x_wss = _lift_drag_components(lift_wss, drag_wss, wss.cos_angle, wss.sin_angle)
+    z_hs, x_hs = _lift_drag_components(lift_hs, drag_hs, cos_t, sin_t)
+    force_z = z_f + z_wfs + z_wss + z_hs  # (A1)
+    force_x = x_f + x_wfs + x_wss + x_hs  # (A2)
+    # (A3): a force (X, Z) at l behind and h above the c.g. gives l Z - h X
+    moment = (moment_f + p.fuselage_ac_aft_ft * z_f - p.fuselage_ac_above_ft * x_f
+              + moment_w + p.wing_ac_aft_ft * (z_wfs + z_wss) - p.wing_ac_above_ft * (x_wfs + x_wss)
+              + p.tail_ac_aft_ft * z_hs - p.tail_ac_above_ft * x_hs)
+    return Airframe(force_z, force_x, moment, z_wss, area_ss,
+                    ca.atan2(s_hs, c_hs), ca.atan2(s_wing, c_wing), lift_hs)

@@ -1,0 +1,200 @@
+"""The ``tiltrotor`` command: offline work with the model.  Every result can be printed as JSON.
+
+Exit codes: 0 done, 1 no solution (e.g. no trim within the limits), 2 bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from .parameters import ParameterError, Parameters
+
+EXIT_NO_SOLUTION = 1
+EXIT_BAD_INPUT = 2
+
+
+class BadInput(ValueError):
+    pass
+
+
+def _json_default(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def to_json(data) -> str:
+    return json.dumps(_finite(data), indent=2, default=_json_default)
+
+
+def _finite(data):
+    """NaN and infinity become null: JSON has no such numbers."""
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {k: _finite(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [_finite(v) for v in data]
+    return data
+
+
+def write_atomically(path: Path, text: str) -> Path:
+    """Write beside the target and rename, so an interrupted write never spoils an older file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
+    with os.fdopen(handle, "w") as stream:
+        stream.write(text)
+    os.replace(temporary, path)
+    return path
+
+
+def _output_dir(text: str) -> Path:
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise BadInput(f"--out {text}: exists and is not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise BadInput(f"--out {text}: cannot create the folder ({error.strerror})") from None
+    if not os.access(path, os.W_OK):
+        raise BadInput(f"--out {text}: the folder is not writable")
+    return path
+
+
+def _parameters(args) -> Parameters:
+    params = Parameters.from_yaml(Path(args.params)) if getattr(args, "params", None) else Parameters()
+    if getattr(args, "weight", None) is not None:
+        params = params.with_values(weight_lb=args.weight)
+    return params.with_assignments(getattr(args, "set", None) or [])
+
+
+def _add_model_options(parser):
+    parser.add_argument("--weight", type=float, metavar="LB", help="gross weight (default 14,000 lb)")
+    parser.add_argument("--set", action="append", metavar="NAME=VALUE", default=[],
+                        help="any parameter of `tiltrotor params` (repeatable)")
+    parser.add_argument("--params", metavar="YAML", help="parameter file (name: value); --set applies on top")
+
+
+def cmd_params(args) -> int:
+    params = _parameters(args)
+    if args.write:
+        write_atomically(Path(args.write), params.to_yaml())
+    rows = params.table()
+    if args.json:
+        print(to_json(rows))
+    else:
+        width = max(len(r["name"]) for r in rows)
+        for r in rows:
+            print(f"{r['name']:<{width}}  {r['value']:>12.6g} {r['unit']:<10} [{r['min']:g}, {r['max']:g}]  "
+                  f"{r['description']}")
+    return 0
+
+
+def cmd_trim(args) -> int:
+    from .trim import TrimError, trim
+    params = _parameters(args)
+    try:
+        result = trim(args.speed, args.flight_path_angle, args.nacelle, args.acceleration, params,
+                      raise_on_failure=False)
+    except TrimError as error:
+        raise BadInput(str(error)) from None
+    data = result.as_dict()
+    if args.json:
+        print(to_json(data))
+    elif result.status == "trimmed":
+        print(f"trim at {args.speed:g} kn, gamma {args.flight_path_angle:g} deg, nacelle {args.nacelle:g} deg, "
+              f"{args.acceleration:g} g, {params.weight_lb:,.0f} lb:\n"
+              f"  thrust {result.thrust_lb:,.0f} lb per rotor (C_T {result.thrust_coefficient:.5f}), stick "
+              f"{result.stick_in:+.3f} in, pitch {result.pitch_deg:+.2f} deg\n"
+              f"  power required {result.power_required_hp:,.0f} hp, induced velocity "
+              f"{result.induced_velocity_ft_s:.1f} ft/s, download {result.download_lb:,.0f} lb, residual "
+              f"{result.residual_norm:.1e}")
+    if result.status != "trimmed":
+        print(f"tiltrotor trim: {result.message}", file=sys.stderr)
+        return EXIT_NO_SOLUTION
+    return 0
+
+
+def cmd_power_curve(args) -> int:
+    from .figures import power_curve_figure
+    from .power_curve import DEFAULT_NACELLES_DEG, power_curve
+    from .trim import TrimError
+    params = _parameters(args)
+    out = _output_dir(args.out)
+    try:
+        curve = power_curve(args.nacelle or DEFAULT_NACELLES_DEG, params=params)
+    except TrimError as error:
+        raise BadInput(str(error)) from None
+    write_atomically(out / "power_curve.json", to_json(curve))
+    figure = power_curve_figure(curve, out / "power_curve.png")
+    if args.json:
+        print(to_json(curve))
+    else:
+        print(f"power required in level flight, {params.weight_lb:,.0f} lb (P_OEI {params.p_oei_hp:g} hp):")
+        for entry in curve["curves"]:
+            trimmed = [p for p in entry["points"] if p["status"] == "trimmed"]
+            hover = next((p for p in trimmed if p["speed_kn"] == 0.0), None)
+            low = entry["minimum_power"]
+            print(f"  nacelle {entry['nacelle_deg']:>4g} deg: {len(trimmed)}/{len(entry['points'])} speeds trimmed"
+                  + (f", hover {hover['power_required_hp']:,.0f} hp" if hover else "")
+                  + (f", minimum {low['power_required_hp']:,.0f} hp at {low['speed_kn']:g} kn" if low else ""))
+        print(f"wrote {out / 'power_curve.json'} and {figure}")
+    return 0
+
+
+def cmd_fit_figures(args) -> int:
+    from .figures import fit_figures
+    for path in fit_figures(_output_dir(args.out)):
+        print(f"wrote {path}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="tiltrotor", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("params", help="list every model parameter with value, unit and valid range")
+    _add_model_options(p)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--write", metavar="YAML", help="also write the parameters to this YAML file")
+    p.set_defaults(func=cmd_params)
+
+    p = sub.add_parser("trim", help="steady or constant-acceleration trim")
+    p.add_argument("--speed", type=float, required=True, metavar="KN")
+    p.add_argument("--flight-path-angle", type=float, default=0.0, metavar="DEG")
+    p.add_argument("--nacelle", type=float, required=True, metavar="DEG", help="90 = helicopter, 0 = airplane")
+    p.add_argument("--acceleration", type=float, default=0.0, metavar="G", help="along the flight path")
+    _add_model_options(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_trim)
+
+    p = sub.add_parser("power-curve", help="power required in level flight, 0-140 kn")
+    p.add_argument("--nacelle", type=float, nargs="+", metavar="DEG", help="nacelle angles (default 90 75 60)")
+    _add_model_options(p)
+    p.add_argument("--out", required=True, metavar="DIR")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_power_curve)
+
+    p = sub.add_parser("fit-figures", help="plot every aerodynamic fit over its table points")
+    p.add_argument("--out", default="docs/figures", metavar="DIR")
+    p.set_defaults(func=cmd_fit_figures)
+    return parser
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (BadInput, ParameterError) as error:
+        print(f"tiltrotor {args.command}: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,111 @@
+"""Figures: the aerodynamic fits over their table points, and the power-required curve."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from . import aero_tables  # noqa: E402
+from .aero_fits import xv15_coefficients  # noqa: E402
+
+ALPHA = np.linspace(-180.0, 180.0, 1441)
+
+
+def _panel(ax, title, ylabel):
+    ax.set_title(title, fontsize=9)
+    ax.set_xlabel("angle of attack, deg", fontsize=8)
+    ax.set_ylabel(ylabel, fontsize=8)
+    ax.set_xlim(-180, 180)
+    ax.set_xticks(range(-180, 181, 60))
+    ax.grid(alpha=0.3)
+    ax.tick_params(labelsize=7)
+
+
+def fit_figures(out_dir: str | Path) -> list[Path]:
+    """One PNG per fitted table: the fit (line) over the table points (dots)."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    c = xv15_coefficients()
+    written = []
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    for ax, (column, fit, unit) in zip(axes, [("lift_per_q_ft2", c.fuselage_lift, "L/q, ft^2"),
+                                              ("drag_per_q_ft2", c.fuselage_drag, "D/q, ft^2"),
+                                              ("moment_per_q_ft3", c.fuselage_moment, "M/q, ft^3")]):
+        table = aero_tables.fuselage(column)
+        ax.plot(ALPHA, fit.at_degrees(ALPHA), "-", lw=1.2)
+        ax.plot(table.alpha_deg, table.value, "k.", ms=4)
+        _panel(ax, f"fuselage {unit.split(',')[0]} (Tables 3-I, 3-III, 3-V)", unit)
+    written.append(_save(fig, out / "fit_fuselage.png"))
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for ax, name, heli, air in [(axes[0], "CL", c.wing_lift_helicopter, c.wing_lift_airplane),
+                                (axes[1], "CD", c.wing_drag_helicopter, c.wing_drag_airplane)]:
+        for mast, fit, colour, label in [(0.0, heli, "C0", "helicopter (mast 0)"),
+                                         (90.0, air, "C1", "airplane (mast 90) + post-stall")]:
+            table = aero_tables.wing(name, mast)
+            ax.plot(ALPHA, fit.at_degrees(ALPHA), "-", color=colour, lw=1.2, label=label)
+            ax.plot(table.alpha_deg, table.value, ".", color=colour, ms=4)
+        _panel(ax, f"wing-pylon {name}, flap 20 deg (Tables 4-I..4-IV)", name)
+        ax.legend(fontsize=7)
+    written.append(_save(fig, out / "fit_wing.png"))
+
+    fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
+    elevators, curves = aero_tables.tail_lift()
+    for e, curve in zip(elevators, curves):
+        line, = axes[0].plot(ALPHA, c.tail_lift.at_degrees(ALPHA, np.full_like(ALPHA, e / 20.0)), lw=1,
+                             label=f"elevator {e:g}")
+        axes[0].plot(curve.alpha_deg, curve.value, ".", color=line.get_color(), ms=3)
+    _panel(axes[0], "tail CL (Table 5-I)", "CL")
+    axes[0].legend(fontsize=6, ncol=2)
+    table = aero_tables.tail_drag()
+    axes[1].plot(ALPHA, c.tail_drag.at_degrees(ALPHA), lw=1.2)
+    axes[1].plot(table.alpha_deg, table.value, "k.", ms=4)
+    _panel(axes[1], "tail CD (Table 5-III)", "CD")
+    masts, curves = aero_tables.downwash()
+    for m, curve in zip(masts, curves):
+        line, = axes[2].plot(ALPHA, c.downwash.at_degrees(ALPHA, np.full_like(ALPHA, m / 90.0)), lw=1,
+                             label=f"mast {m:g} (nacelle {90 - m:g})")
+        axes[2].plot(curve.alpha_deg, curve.value, ".", color=line.get_color(), ms=3)
+    _panel(axes[2], "downwash at the tail, flap 20 (Tables 4-V)", "epsilon, deg")
+    axes[2].set_xlim(-100, 100)
+    axes[2].legend(fontsize=6)
+    written.append(_save(fig, out / "fit_tail_downwash.png"))
+
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    mast, cm = aero_tables.wing_moment()
+    nacelle = np.linspace(0.0, 95.0, 200)
+    ax.plot(nacelle, c.wing_moment((90.0 - nacelle) / 90.0), lw=1.2)
+    ax.plot(90.0 - mast, cm, "k.", ms=6)
+    ax.set(title="wing-pylon Cm, flap 20 (Table 4-VIII)", xlabel="nacelle angle, deg", ylabel="Cm")
+    ax.grid(alpha=0.3)
+    written.append(_save(fig, out / "fit_wing_moment.png"))
+    return written
+
+
+def power_curve_figure(curve: dict, path: str | Path) -> Path:
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for entry in curve["curves"]:
+        points = [p for p in entry["points"] if p["status"] == "trimmed"]
+        ax.plot([p["speed_kn"] for p in points], [p["power_required_hp"] for p in points], "o-", ms=3,
+                label=f"nacelle {entry['nacelle_deg']:g} deg")
+    ax.axhline(curve["p_oei_hp"], color="k", ls="--", lw=1, label=f"P_OEI = {curve['p_oei_hp']:g} hp")
+    ax.set(xlabel="true airspeed, kn", ylabel="power required (both rotors), hp",
+           title=f"XV-15 level flight, {curve['weight_lb']:,.0f} lb, sea level")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, Path(path))
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
