@@ -148,6 +148,55 @@ def cmd_power_curve(args) -> int:
     return 0
 
 
+def _procedure(args):
+    from .takeoff import TakeoffProcedure
+    return TakeoffProcedure(liftoff_speed_kn=args.liftoff_speed, failure_height_ft=args.failure_height,
+                            climb_angle_deg=args.climb_angle, acceleration_g=args.acceleration).validate()
+
+
+def cmd_solve(args) -> int:
+    from .solve import solve_case
+    from .trim import TrimError
+    params = _parameters(args)
+    if args.pilot_delay is not None:
+        params = params.with_values(pilot_delay_s=args.pilot_delay)
+    procedure = _procedure(args)
+    if not 0.1 <= args.rate_limit_scale <= 10.0:
+        raise BadInput(f"--rate-limit-scale {args.rate_limit_scale:g} is outside the valid range 0.1 to 10")
+    if not 5 <= args.nodes <= 401:
+        raise BadInput(f"--nodes {args.nodes} is outside the valid range 5 to 401")
+    out = _output_dir(args.out) if args.out else None
+    try:
+        result = solve_case(args.problem, procedure, params, governor=args.governor,
+                            rate_limit_scale=args.rate_limit_scale, nodes=args.nodes,
+                            transcription=args.transcription)
+    except TrimError as error:
+        raise BadInput(str(error)) from None
+    if out is not None:
+        from .figures import takeoff_figure
+        name = f"{args.problem}"
+        write_atomically(out / f"{name}.json", to_json(result))
+        takeoff_figure(result, out / f"{name}.png")
+    if args.json:
+        print(to_json(result))
+    else:
+        print(summary_line(result))
+        if out is not None:
+            print(f"wrote {out / (args.problem + '.json')} and {out / (args.problem + '.png')}")
+    return 0 if result["status"] == "optimal" else EXIT_NO_SOLUTION
+
+
+def summary_line(result: dict) -> str:
+    inputs = result["inputs"]
+    head = (f"{result['case'].upper()} {inputs['weight_lb']:,.0f} lb, governor {inputs['governor']}, failure at "
+            f"{result['failure_point']['height_ft']:g} ft: {result['status']}")
+    if result["status"] != "optimal":
+        return head + f" ({result['solver_status']}, {result['iterations']} iterations): no runway length"
+    return (head + f", runway {result['runway_ft']:,.1f} ft, t_f {result['final_time_s']:.2f} s, "
+            f"{result['iterations']} iterations, {result['solve_time_s']:.2f} s, re-simulation error "
+            f"{result['max_resimulation_error_ft']:.2g} ft")
+
+
 def cmd_fit_figures(args) -> int:
     from .figures import fit_figures
     for path in fit_figures(_output_dir(args.out)):
@@ -181,6 +230,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_power_curve)
 
+    p = sub.add_parser("solve", help="optimal continued (cto) or rejected (rto) takeoff after an engine failure")
+    p.add_argument("problem", choices=["cto", "rto"])
+    p.add_argument("--liftoff-speed", type=float, default=40.0, metavar="KN")
+    p.add_argument("--failure-height", type=float, default=10.0, metavar="FT", help="0 = at lift-off")
+    p.add_argument("--climb-angle", type=float, default=8.0, metavar="DEG")
+    p.add_argument("--acceleration", type=float, default=0.2, metavar="G")
+    p.add_argument("--pilot-delay", type=float, metavar="S", help="default 1 s (parameter pilot_delay_s)")
+    p.add_argument("--governor", choices=["on", "off"], default="off", help="rotor governor after the delay")
+    p.add_argument("--rate-limit-scale", type=float, default=1.0, metavar="F", help="scale on all rate limits")
+    p.add_argument("--nodes", type=int, default=None, metavar="N",
+                   help="mesh nodes = intervals + 1 (default 31 for radau, 21 for paper)")
+    p.add_argument("--transcription", choices=["radau", "paper"], default="radau")
+    _add_model_options(p)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--out", metavar="DIR", help="also write DIR/<problem>.json and a figure")
+    p.set_defaults(func=cmd_solve)
+
     p = sub.add_parser("fit-figures", help="plot every aerodynamic fit over its table points")
     p.add_argument("--out", default="docs/figures", metavar="DIR")
     p.set_defaults(func=cmd_fit_figures)
@@ -189,6 +255,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if getattr(args, "command", None) == "solve" and args.nodes is None:
+        args.nodes = 31 if args.transcription == "radau" else 21
     try:
         return args.func(args)
     except (BadInput, ParameterError) as error:

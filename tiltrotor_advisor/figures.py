@@ -109,3 +109,40 @@ def _save(fig, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def takeoff_figure(result: dict, path: str | Path) -> Path:
+    """States, controls, rotor speed and power against time, and the flight path (like the paper's Figs. 3-4)."""
+    tr = result["trajectory"]
+    t = np.array(tr["time_s"])
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7))
+    ax = axes[0, 0]
+    ax.plot(tr["x_ft"], tr["h_ft"], "-")
+    fp = result["failure_point"]
+    ax.plot([fp["distance_ft"]], [fp["height_ft"]], "rx", label="engine failure")
+    ax.plot([tr["x_ft"][0]], [tr["h_ft"][0]], "ko", ms=4, label="end of pilot delay")
+    ax.set(xlabel="distance from brake release, ft", ylabel="height, ft", title="flight path")
+    ax.legend(fontsize=7)
+    panels = [
+        (axes[0, 1], [("h_ft", "height, ft"), ("airspeed_kn", "airspeed, kn")], "height and airspeed"),
+        (axes[0, 2], [("theta_deg", "pitch, deg"), ("nacelle_deg", "nacelle, deg")], "attitude and nacelle"),
+        (axes[1, 0], [("thrust_lb", "thrust per rotor, lb")], "thrust"),
+        (axes[1, 1], [("stick_in", "stick, in")], "stick"),
+        (axes[1, 2], [("power_required_hp", "power required, hp"), ("power_available_hp", "power available, hp")],
+         "power"),
+    ]
+    for ax, series, title in panels:
+        for key, label in series:
+            ax.plot(t, tr[key], label=label)
+        ax.set(xlabel="time after the pilot delay, s", title=title)
+        ax.legend(fontsize=7)
+    twin = axes[1, 1].twinx()
+    twin.plot(t, np.array(tr["omega_rad_s"]) / result["inputs"]["parameters"]["rotor_speed_rad_s"], "C3--")
+    twin.set_ylabel("rotor speed / Omega0", color="C3")
+    for ax in axes.flat:
+        ax.grid(alpha=0.3)
+    status = result["status"]
+    runway = f"{result['runway_ft']:,.0f} ft" if result["runway_ft"] is not None else "no converged answer"
+    fig.suptitle(f"{result['case'].upper()} ({status}): runway {runway}, {result['inputs']['weight_lb']:,.0f} lb, "
+                 f"governor {result['inputs']['governor']}", fontsize=11)
+    return _save(fig, Path(path))

@@ -1,0 +1,215 @@
+"""How the takeoff ODE is discretised, kept apart from what is optimised (optimal_takeoff.py).
+
+The ODE is the model of dynamics.py with the three controls carried as
+states ("control states": CTbar, sbar and the nacelle angle of MODEL.md
+section 5), driven by their rates, so the rate limits of eq. (33) become
+bounds.  Time is tau = 0.01 Omega0 t and the variables are scaled as in
+MODEL.md section 5 (w, u by Omega0 R / 100, q by Omega0 / 100, Omega by
+Omega0, h and x by R), with the nominal Omega0 and R as fixed numbers.
+
+Two transcriptions give the same pieces to the problem:
+
+* ``radau`` (default): Legendre-Gauss-Radau collocation of degree 3 on N equal
+  intervals with piecewise-constant rates, so the controls are continuous
+  and piecewise linear;
+* ``paper``: the reference paper's scheme, states piecewise linear between
+  N + 1 equally spaced nodes (21 by default), dynamics imposed at
+  mid-intervals, controls piecewise constant with the rate limits on the
+  jump between neighbouring intervals (and from the end-of-delay controls).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from .dynamics import equations_of_motion, model
+from .parameters import Parameters
+from .rotor import power_available
+
+N_STATES, N_CONTROLS = 7, 3
+AUGMENTED = N_STATES + N_CONTROLS  # w u theta q Omega h x | CTbar sbar nacelle
+TRANSCRIPTIONS = ("radau", "paper")
+DEFAULT_INTERVALS = {"radau": 30, "paper": 20}
+
+_NOMINAL = Parameters()
+OMEGA0 = _NOMINAL.rotor_speed_rad_s
+RADIUS = _NOMINAL.rotor_radius_ft
+SECONDS_PER_TAU = 100.0 / OMEGA0
+SCALE = np.array([OMEGA0 * RADIUS / 100, OMEGA0 * RADIUS / 100, 1.0, OMEGA0 / 100, OMEGA0, RADIUS, RADIUS,
+                  1.0, 1.0, 1.0])
+
+
+def ctbar_per_ct(p) -> object:
+    """CTbar / C_T = 1e4 (2 rho pi R^3 / m), MODEL.md section 5."""
+    return 1e4 * 2 * p.air_density * np.pi * p.rotor_radius_ft ** 3 / p.mass_slug
+
+
+def thrust_from_ctbar(ctbar, rotor_speed, p):
+    """Thrust of one rotor (lb) for a CTbar at the current rotor speed."""
+    return ctbar / ctbar_per_ct(p) * p.air_density * p.disc_area_ft2 * (rotor_speed * p.rotor_radius_ft) ** 2
+
+
+class TakeoffOde:
+    """The augmented ODE as CasADi Functions of scaled quantities.
+
+    ``rates``: (y_bar[10], rates_bar[3], tau, P) -> dy_bar/dtau[10], dx/dt[7], outputs
+    ``values``: (x_bar[7], controls[3], tau, P) -> dx_bar/dtau[7], dx/dt[7], outputs
+    with P = [time since failure at tau = 0 (s), power before failure (hp), model parameters]
+    and outputs = [power required (ft lb/s), power available, C_T, induced velocity].
+    """
+
+    def __init__(self):
+        m = model()
+        p = m.parameters
+        self.problem_parameters = ca.vertcat(ca.SX.sym("t0"), ca.SX.sym("p_before_hp"), m.parameter_vector)
+        tau = ca.SX.sym("tau")
+        y_bar = ca.SX.sym("y", AUGMENTED)
+        x_bar = ca.SX.sym("x", N_STATES)
+        c = ca.SX.sym("c", N_CONTROLS)
+        self.rates = self._function("ode_rates", y_bar, y_bar[N_STATES:], c, tau, p, carry_controls=True)
+        self.values = self._function("ode_values", x_bar, c, c, tau, p, carry_controls=False)
+
+    def _function(self, name, state_bar, controls, second_input, tau, p, carry_controls):
+        P = self.problem_parameters
+        x = state_bar[:N_STATES] * SCALE[:N_STATES]
+        t_since_failure = P[0] + tau * SECONDS_PER_TAU
+        p_available = power_available(t_since_failure, P[1], p)
+        physical_control = ca.vertcat(thrust_from_ctbar(controls[0], x[4], p), controls[1] * p.stick_max_in,
+                                      controls[2])
+        motion = equations_of_motion(x, physical_control, p_available, p)
+        dx_dt = motion.derivative
+        d_bar = dx_dt * SECONDS_PER_TAU / SCALE[:N_STATES]
+        if carry_controls:
+            d_bar = ca.vertcat(d_bar, second_input)
+        outputs = ca.vertcat(motion.outputs["power_required"], p_available, motion.outputs["thrust_coefficient"],
+                             motion.outputs["induced_velocity"])
+        return ca.Function(name, [state_bar, second_input, tau, P], [d_bar, dx_dt, outputs],
+                           ["y", "c", "tau", "p"], ["dy", "dx_dt", "out"])
+
+
+_ODE: TakeoffOde | None = None
+
+
+def takeoff_ode() -> TakeoffOde:
+    global _ODE
+    if _ODE is None:
+        _ODE = TakeoffOde()
+    return _ODE
+
+
+@dataclass
+class Discretisation:
+    """What a transcription hands to the problem."""
+
+    variables: list  # (MX symbol, kind) with kind in "state", "rate", "control", "time"
+    equalities: ca.MX  # = 0
+    rate_constraints: ca.MX  # bounded by the rate limits (empty for radau: rates are variables)
+    final_state: ca.MX  # physical augmented state at t_f (10)
+    final_rate: ca.MX  # physical d/dt of the 7 states at t_f
+    final_time_s: ca.MX
+
+
+class RadauTranscription:
+    name = "radau"
+    degree = 3
+
+    def __init__(self, intervals: int):
+        self.intervals = intervals
+        self.points = np.array(ca.collocation_points(self.degree, "radau"))
+        self.C, _, _ = ca.collocation_coeff(list(self.points))
+
+    def build(self, initial_bar: ca.MX, P: ca.MX) -> Discretisation:
+        f = takeoff_ode().rates
+        n, d = self.intervals, self.degree
+        tau_f = ca.MX.sym("tau_f")
+        Y = ca.MX.sym("Y", AUGMENTED, n * d)  # collocation points; the last of each interval is its end
+        V = ca.MX.sym("V", N_CONTROLS, n)
+        h = tau_f / n
+        taus = ca.horzcat(*[(k + self.points[j]) * h for k in range(n) for j in range(d)])
+        V_points = ca.horzcat(*[V[:, k] for k in range(n) for _ in range(d)])
+        dY, dX_dt, _ = f.map(n * d)(Y, V_points, taus, ca.repmat(P, 1, n * d))
+        equalities = []
+        for k in range(n):
+            start = initial_bar if k == 0 else Y[:, k * d - 1]
+            block = [start] + [Y[:, k * d + j] for j in range(d)]
+            for r in range(d):
+                slope = sum(float(self.C[j, r]) * block[j] for j in range(d + 1))
+                equalities.append(slope - h * dY[:, k * d + r])
+        return Discretisation([(Y, "state"), (V, "rate"), (tau_f, "time")], ca.vertcat(*equalities),
+                              ca.MX(0, 1), Y[:, -1] * SCALE, dX_dt[:, -1], tau_f * SECONDS_PER_TAU)
+
+    def guess(self, initial_bar: np.ndarray, final_bar: np.ndarray, tau_f: float) -> list:
+        """Straight lines from the initial to a final guess, rates from the control-state change."""
+        n, d = self.intervals, self.degree
+        fractions = np.array([(k + self.points[j]) / n for k in range(n) for j in range(d)])
+        Y = initial_bar[:, None] + (final_bar - initial_bar)[:, None] * fractions[None, :]
+        V = np.repeat(((final_bar - initial_bar)[N_STATES:] / tau_f)[:, None], n, axis=1)
+        return [Y, V, np.array([tau_f])]
+
+    def node_fractions(self) -> np.ndarray:
+        """Fractions of t_f of the initial point and every collocation point."""
+        n, d = self.intervals, self.degree
+        return np.r_[0.0, [(k + self.points[j]) / n for k in range(n) for j in range(d)]]
+
+    def trajectory_bar(self, initial_bar, values) -> tuple[np.ndarray, np.ndarray]:
+        """(fractions of t_f, scaled augmented states) at the initial point and every collocation point."""
+        Y = values[0]
+        return self.node_fractions(), np.c_[initial_bar, Y]
+
+    def mesh_rates(self, values):
+        return values[1]  # (3, n): constant on each interval
+
+    def interval_end_columns(self) -> list:
+        """Columns of trajectory_bar that are interval ends (mesh points), the first being the start."""
+        return [0] + [1 + k * self.degree + self.degree - 1 for k in range(self.intervals)]
+
+
+class PaperTranscription:
+    name = "paper"
+
+    def __init__(self, intervals: int):
+        self.intervals = intervals
+
+    def build(self, initial_bar: ca.MX, P: ca.MX) -> Discretisation:
+        f = takeoff_ode().values
+        n = self.intervals
+        tau_f = ca.MX.sym("tau_f")
+        X = ca.MX.sym("X", N_STATES, n)  # nodes 1..n
+        U = ca.MX.sym("U", N_CONTROLS, n)  # constant on each interval
+        h = tau_f / n
+        nodes = ca.horzcat(initial_bar[:N_STATES], X)
+        mids = 0.5 * (nodes[:, :-1] + nodes[:, 1:])
+        taus = ca.horzcat(*[(k + 0.5) * h for k in range(n)])
+        dX, _, _ = f.map(n)(mids, U, taus, ca.repmat(P, 1, n))
+        equalities = ca.vec(nodes[:, 1:] - nodes[:, :-1] - h * dX)
+        previous = ca.horzcat(initial_bar[N_STATES:], U[:, :-1])
+        rate_constraints = ca.vec((U - previous) / h)  # rows cycle CTbar, sbar, nacelle
+        _, dx_dt_end, _ = f(X[:, -1], U[:, -1], tau_f, P)
+        final = ca.vertcat(X[:, -1], U[:, -1]) * SCALE
+        return Discretisation([(X, "state7"), (U, "control"), (tau_f, "time")], equalities, rate_constraints,
+                              final, dx_dt_end, tau_f * SECONDS_PER_TAU)
+
+    def guess(self, initial_bar: np.ndarray, final_bar: np.ndarray, tau_f: float) -> list:
+        n = self.intervals
+        fractions = np.arange(1, n + 1) / n
+        line = initial_bar[:, None] + (final_bar - initial_bar)[:, None] * fractions[None, :]
+        return [line[:N_STATES], line[N_STATES:], np.array([tau_f])]
+
+    def trajectory_bar(self, initial_bar, values):
+        X, U = values[0], values[1]
+        fractions = np.arange(0, self.intervals + 1) / self.intervals
+        controls = np.c_[U, U[:, -1]]  # the control of the interval that starts at each node
+        return fractions, np.r_[np.c_[initial_bar[:N_STATES], X], controls]
+
+    def interval_end_columns(self) -> list:
+        return list(range(self.intervals + 1))
+
+
+def make_transcription(name: str, intervals: int | None = None):
+    if name not in TRANSCRIPTIONS:
+        raise ValueError(f"transcription {name!r} is not one of {', '.join(TRANSCRIPTIONS)}")
+    intervals = intervals or DEFAULT_INTERVALS[name]
+    return (RadauTranscription if name == "radau" else PaperTranscription)(intervals)
