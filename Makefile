@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= 77
 
-.PHONY: venv test demo figures clean
+.PHONY: venv test demo figures bench clean
 
 venv: $(STAMP)
 
@@ -33,3 +33,6 @@ figures: $(STAMP)
 
 clean:
 	rm -rf $(VENV) out build *.egg-info
+
+bench: $(STAMP)
+	cd bench && ../$(BIN)/python run_all.py

@@ -62,3 +62,39 @@ def test_fit_figures_are_generated(tmp_path):
     assert run.returncode == 0, run.stderr
     names = sorted(p.name for p in tmp_path.glob("*.png"))
     assert names == ["fit_fuselage.png", "fit_tail_downwash.png", "fit_wing.png", "fit_wing_moment.png"]
+
+
+@pytest.mark.parametrize("args, fragment", [
+    (["--weight", "9000"], "weight_lb = 9000 lb is outside its valid range 10000 to 16000"),
+    (["--weight", "17000"], "weight_lb = 17000 lb is outside its valid range 10000 to 16000"),
+    (["--pilot-delay", "-0.5"], "pilot_delay_s = -0.5 s is outside its valid range 0 to 5"),
+    (["--failure-height", "-1"], "failure_height_ft = -1.0 ft is outside its valid range 0 to 100 ft"),
+    (["--set", "warp_factor=2"], "unknown parameter 'warp_factor'"),
+    (["--set", "eta_p=1.3"], "eta_p = 1.3 - is outside its valid range 0.8 to 1"),
+    (["--rate-limit-scale", "0"], "--rate-limit-scale 0 is outside the valid range 0.1 to 10"),
+])
+def test_solve_rejects_bad_input_before_any_solve(args, fragment):
+    run = tiltrotor("solve", "cto", *args)
+    assert run.returncode == 2, run.stderr
+    assert fragment in run.stderr
+    assert run.stdout == ""
+
+
+def test_solve_json_has_every_field_and_out_writes_json_and_figure(tmp_path):
+    run = tiltrotor("solve", "cto", "--transcription", "paper", "--json", "--out", str(tmp_path))
+    assert run.returncode == 0, run.stderr
+    data = json.loads(run.stdout)
+    for key in ["case", "status", "runway_ft", "final_time_s", "solve_time_s", "iterations", "inputs",
+                "initial_state", "failure_point", "terminal", "max_resimulation_error_ft", "trajectory"]:
+        assert key in data, key
+    assert data["case"] == "cto" and data["status"] == "optimal"
+    for key in ["distance_ft", "height_ft", "speed_kn"]:
+        assert key in data["failure_point"]
+    for key in ["height_ft", "climb_rate_fpm", "pitch_deg", "nacelle_deg"]:
+        assert key in data["terminal"]
+    trajectory = data["trajectory"]
+    for key in ["time_s", "w_ft_s", "u_ft_s", "theta_deg", "q_deg_s", "omega_rad_s", "h_ft", "x_ft", "thrust_lb",
+                "stick_in", "nacelle_deg", "power_required_hp", "power_available_hp"]:
+        assert len(trajectory[key]) == len(trajectory["time_s"]), key
+    assert json.loads((tmp_path / "cto.json").read_text())["runway_ft"] == data["runway_ft"]
+    assert (tmp_path / "cto.png").stat().st_size > 20_000

@@ -239,8 +239,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--pilot-delay", type=float, metavar="S", help="default 1 s (parameter pilot_delay_s)")
     p.add_argument("--governor", choices=["on", "off"], default="off", help="rotor governor after the delay")
     p.add_argument("--rate-limit-scale", type=float, default=1.0, metavar="F", help="scale on all rate limits")
-    p.add_argument("--nodes", type=int, default=None, metavar="N",
-                   help="mesh nodes = intervals + 1 (default 31 for radau, 21 for paper)")
+    p.add_argument("--nodes", type=int, default=21, metavar="N",
+                   help="mesh nodes = intervals + 1 (default 21)")
     p.add_argument("--transcription", choices=["radau", "paper"], default="radau")
     _add_model_options(p)
     p.add_argument("--json", action="store_true")
@@ -255,8 +255,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    if getattr(args, "command", None) == "solve" and args.nodes is None:
-        args.nodes = 31 if args.transcription == "radau" else 21
     try:
         return args.func(args)
     except (BadInput, ParameterError) as error:

@@ -133,9 +133,24 @@ class TakeoffOptimizer:
         options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-9,
                    "ipopt.max_iter": 3000, "ipopt.mu_strategy": "adaptive", **EXTRA_OPTIONS}
         self.solver = ca.nlpsol(f"{kind}_{transcription}", "ipopt", nlp, options)
+        self._nlp, self._options = nlp, options
+        self._warm_solver = None
+        self.nlp_function = ca.Function("nlp", [w, nlp["p"]], [nlp["f"], g])  # for baselines and checks
         self.report = ca.Function("report", [w, ca.vertcat(self.initial_bar, self.P)],
                                   [objective, disc.final_time_s, terminal, disc.final_state, disc.final_rate])
         self.build_time_s = time.perf_counter() - started
+
+    @property
+    def warm_solver(self):
+        """The same NLP with IPOPT told to trust the given primal-dual point (built on first use)."""
+        if self._warm_solver is None:
+            options = {**self._options, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
+                       "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_bound_frac": 1e-9,
+                       "ipopt.warm_start_slack_bound_push": 1e-9, "ipopt.warm_start_slack_bound_frac": 1e-9,
+                       "ipopt.warm_start_mult_bound_push": 1e-9}
+            self._warm_solver = ca.nlpsol(f"{self.kind}_{self.transcription.name}_warm", "ipopt", self._nlp,
+                                          options)
+        return self._warm_solver
 
     # --- bounds -------------------------------------------------------------
     def _state_bounds(self, params: Parameters, governor: str) -> tuple[np.ndarray, np.ndarray]:
@@ -184,19 +199,37 @@ class TakeoffOptimizer:
 
     # --- guess -------------------------------------------------------------
     def default_guess(self, initial_bar: np.ndarray) -> np.ndarray:
+        """A pilot's picture of the manoeuvre, as smooth profiles in the fraction s of t_f.
+
+        CTO: accelerate in a shallow climb to 35 ft with the nacelle coming
+        down 10 deg.  RTO: a flare, pitching up to about 25 deg half-way to
+        bleed the speed, nacelle going aft to 90 deg, touching down slowly; the
+        rotor first stores energy (speed up) and then spends it (speed down).
+        """
         y0 = initial_bar * SCALE
-        final = y0.copy()
-        if self.kind == "cto":
-            final[[0, 1, 2, 3, 4, 5]] = [0.0, y0[1] + 15.0, 0.05, 0.0, OMEGA0_NOMINAL, 40.0]
-            final[6] = y0[6] + 300.0
-            final[9] = y0[9] - math.radians(10)
-            t_f = 6.0
-        else:
-            final[[0, 1, 2, 3, 4, 5]] = [3.0, 40.0, math.radians(5), 0.0, OMEGA0_NOMINAL, 0.0]
-            final[6] = y0[6] + 200.0
-            final[9] = math.radians(90)
-            t_f = 5.0
-        blocks = self.transcription.guess(initial_bar, final / SCALE, t_f / SECONDS_PER_TAU)
+        kind = self.kind
+
+        t_f, final_speed = (6.0, y0[1] + 15.0) if kind == "cto" else (5.0, 15.0)
+
+        def profile(s):
+            s = np.asarray(s, dtype=float)
+            y = np.repeat(y0[:, None], len(s), axis=1)
+            y[0] = y0[0] * (1 - s)
+            y[1] = y0[1] + (final_speed - y0[1]) * s
+            y[3] = y0[3] * (1 - s)
+            y[6] = y0[6] + t_f * (y0[1] * s + (final_speed - y0[1]) * s ** 2 / 2)  # integral of the speed
+            if kind == "cto":
+                y[2] = y0[2] * (1 - s) + 0.05 * s
+                y[5] = y0[5] + (40.0 - y0[5]) * s ** 2
+                y[9] = y0[9] - math.radians(10) * s
+            else:
+                y[2] = y0[2] * (1 - s) + math.radians(5) * s + math.radians(25) * np.sin(np.pi * s)
+                y[4] = y0[4] * (1 + 0.08 * np.sin(np.pi * np.minimum(2 * s, 1.0)) - 0.2 * np.maximum(2 * s - 1, 0))
+                y[5] = y0[5] * (1 - s ** 2)
+                y[9] = y0[9] + (math.radians(90) - y0[9]) * s
+            return y / SCALE[:, None]
+
+        blocks = self.transcription.guess(profile, t_f / SECONDS_PER_TAU)
         return np.concatenate([np.asarray(b).ravel(order="F") for b in blocks])
 
     def unpack(self, w: np.ndarray) -> list:
@@ -208,6 +241,16 @@ class TakeoffOptimizer:
         return values
 
     # --- solve -------------------------------------------------------------
+    def nlp_inputs(self, initial: InitialCondition, params: Parameters, governor: str = "off",
+                   rate_limit_scale: float = 1.0) -> dict:
+        """Parameter vector, bounds and the profile guess for a case: what any NLP solver needs."""
+        initial_bar = augmented_initial(initial, params) / SCALE
+        parameters = np.r_[initial_bar, initial.time_since_failure_s, initial.failure.power_before_failure_hp,
+                           params.as_vector()]
+        lbx, ubx, lbg, ubg = self.bounds(params, governor, rate_limit_scale)
+        return {"p": parameters, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg,
+                "x0": np.clip(self.default_guess(initial_bar), lbx, ubx)}
+
     def solve(self, initial: InitialCondition, params: Parameters, governor: str = "off",
               rate_limit_scale: float = 1.0, warm: dict | None = None, check: bool = True
               ) -> tuple[Solution, dict]:
@@ -217,19 +260,15 @@ class TakeoffOptimizer:
         """
         if governor not in GOVERNOR_BOUNDS:
             raise ValueError(f"governor {governor!r} is not one of {', '.join(GOVERNOR_BOUNDS)}")
-        initial_bar = augmented_initial(initial, params) / SCALE
-        parameters = np.r_[initial_bar, initial.time_since_failure_s, initial.failure.power_before_failure_hp,
-                           params.as_vector()]
-        lbx, ubx, lbg, ubg = self.bounds(params, governor, rate_limit_scale)
-        arguments = {"p": parameters, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+        arguments = self.nlp_inputs(initial, params, governor, rate_limit_scale)
+        parameters = arguments["p"]
         if warm is not None:
             arguments.update(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
-        else:
-            arguments["x0"] = np.clip(self.default_guess(initial_bar), lbx, ubx)
+        solver = self.solver if warm is None else self.warm_solver
         started = time.perf_counter()
-        out = self.solver(**arguments)
+        out = solver(**arguments)
         solve_time = time.perf_counter() - started
-        stats = self.solver.stats()
+        stats = solver.stats()
         w = np.array(out["x"]).ravel()
         status = {"Solve_Succeeded": "optimal", "Infeasible_Problem_Detected": "infeasible"}.get(
             stats["return_status"], "failed")

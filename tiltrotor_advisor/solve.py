@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict
+import time
+from dataclasses import asdict, fields, replace
+from functools import lru_cache
 
 from .dynamics import STATE_NAMES
 from .optimal_takeoff import optimizer
@@ -11,13 +13,75 @@ from .parameters import Parameters
 from .takeoff import InitialCondition, TakeoffProcedure, initial_condition
 
 
+CONTINUATION_STEPS = (0.5, 1.0)
+
+
+def blend(start, target, fraction: float):
+    """A dataclass whose numeric fields lie ``fraction`` of the way from ``start`` to ``target``."""
+    values = {}
+    for name in (f.name for f in fields(target)):
+        a, b = getattr(start, name), getattr(target, name)
+        values[name] = a + (b - a) * fraction
+    return replace(target, **values)
+
+
+@lru_cache(maxsize=None)
+def _reference(problem: str, governor: str, nodes: int, transcription: str):
+    """The nominal case solved from the profile guess: the neighbour every other case can start from."""
+    procedure, params = TakeoffProcedure(), Parameters()
+    opt = optimizer(problem, transcription, nodes - 1)
+    solution, warm = opt.solve(initial_condition(procedure, params), params, governor, 1.0, check=False)
+    return solution.status, warm
+
+
+def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scale, nodes, transcription, initial):
+    """Two starts: the profile guess, and a continuation from the nominal case; the shorter optimum wins.
+
+    The RTO has several local optima (a flare that bleeds the speed, or a
+    dive that lands fast and brakes long); starting from the profile alone
+    can end in the worse one.
+    """
+    attempts = []
+    solution, warm = opt.solve(initial, params, governor, rate_limit_scale)
+    attempts.append(("profile guess", solution, warm))
+    status, reference_warm = _reference(problem, governor, nodes, transcription)
+    is_nominal = procedure == TakeoffProcedure() and params == Parameters() and rate_limit_scale == 1.0
+    if status == "optimal" and not is_nominal:
+        warm_step, nominal_procedure, nominal_params = reference_warm, TakeoffProcedure(), Parameters()
+        for fraction in CONTINUATION_STEPS:
+            step_procedure = blend(nominal_procedure, procedure, fraction)
+            step_params = blend(nominal_params, params, fraction)
+            step_scale = 1.0 + (rate_limit_scale - 1.0) * fraction
+            step_initial = initial if fraction == 1.0 else initial_condition(step_procedure, step_params)
+            step, warm_step = opt.solve(step_initial, step_params, governor, step_scale, warm=warm_step,
+                                        check=fraction == 1.0)
+            if step.status != "optimal":
+                break
+        if step.status == "optimal":
+            attempts.append(("continuation from the nominal case", step, warm_step))
+    optimal = [a for a in attempts if a[1].status == "optimal"]
+    chosen = min(optimal, key=lambda a: a[1].runway_ft) if optimal else attempts[0]
+    return chosen, attempts
+
+
 def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, governor: str = "off",
-               rate_limit_scale: float = 1.0, nodes: int = 31, transcription: str = "radau", warm=None,
+               rate_limit_scale: float = 1.0, nodes: int = 21, transcription: str = "radau", warm=None,
                initial: InitialCondition | None = None, with_warm: bool = False):
-    """Solve one CTO or RTO case and return the report (a JSON-ready dict); optionally the warm start too."""
+    """Solve one CTO or RTO case and return the report (a JSON-ready dict); optionally the warm start too.
+
+    With ``warm`` (a neighbouring solution) only that start is used, as sweeps
+    and on-line re-planning do; without it, two starts (see _solve_multistart).
+    """
     initial = initial or initial_condition(procedure, params)
     opt = optimizer(problem, transcription, nodes - 1)
-    solution, warm_next = opt.solve(initial, params, governor, rate_limit_scale, warm=warm)
+    started = time.perf_counter()
+    if warm is not None:
+        solution, warm_next = opt.solve(initial, params, governor, rate_limit_scale, warm=warm)
+        start, attempts = "warm start", [("warm start", solution, warm_next)]
+    else:
+        (start, solution, warm_next), attempts = _solve_multistart(opt, problem, procedure, params, governor,
+                                                                   rate_limit_scale, nodes, transcription,
+                                                                   initial)
     optimal = solution.status == "optimal"
     report = {
         "case": problem,
@@ -26,8 +90,12 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
         "runway_ft": solution.runway_ft if optimal else None,
         "final_time_s": solution.final_time_s if optimal else None,
         "solve_time_s": solution.solve_time_s,
+        "total_time_s": time.perf_counter() - started,
         "build_time_s": opt.build_time_s,
         "iterations": solution.iterations,
+        "start": start,
+        "starts": [{"start": name, "status": s.status, "runway_ft": s.runway_ft if s.status == "optimal" else None,
+                    "iterations": s.iterations} for name, s, _ in attempts],
         "inputs": {"weight_lb": params.weight_lb, "governor": governor, "rate_limit_scale": rate_limit_scale,
                    "transcription": transcription, "nodes": nodes, **asdict(procedure),
                    "pilot_delay_s": params.pilot_delay_s,

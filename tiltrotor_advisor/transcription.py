@@ -32,7 +32,7 @@ from .rotor import power_available
 N_STATES, N_CONTROLS = 7, 3
 AUGMENTED = N_STATES + N_CONTROLS  # w u theta q Omega h x | CTbar sbar nacelle
 TRANSCRIPTIONS = ("radau", "paper")
-DEFAULT_INTERVALS = {"radau": 30, "paper": 20}
+DEFAULT_INTERVALS = {"radau": 20, "paper": 20}
 
 _NOMINAL = Parameters()
 OMEGA0 = _NOMINAL.rotor_speed_rad_s
@@ -141,13 +141,13 @@ class RadauTranscription:
         return Discretisation([(Y, "state"), (V, "rate"), (tau_f, "time")], ca.vertcat(*equalities),
                               ca.MX(0, 1), Y[:, -1] * SCALE, dX_dt[:, -1], tau_f * SECONDS_PER_TAU)
 
-    def guess(self, initial_bar: np.ndarray, final_bar: np.ndarray, tau_f: float) -> list:
-        """Straight lines from the initial to a final guess, rates from the control-state change."""
-        n, d = self.intervals, self.degree
-        fractions = np.array([(k + self.points[j]) / n for k in range(n) for j in range(d)])
-        Y = initial_bar[:, None] + (final_bar - initial_bar)[:, None] * fractions[None, :]
-        V = np.repeat(((final_bar - initial_bar)[N_STATES:] / tau_f)[:, None], n, axis=1)
-        return [Y, V, np.array([tau_f])]
+    def guess(self, profile, tau_f: float) -> list:
+        """Values of every block from ``profile(fractions of t_f) -> scaled augmented states (10, n)``."""
+        fractions = self.node_fractions()
+        Y = profile(fractions)
+        ends = profile(np.arange(self.intervals + 1) / self.intervals)[N_STATES:]
+        V = np.diff(ends, axis=1) / (tau_f / self.intervals)
+        return [Y[:, 1:], V, np.array([tau_f])]
 
     def node_fractions(self) -> np.ndarray:
         """Fractions of t_f of the initial point and every collocation point."""
@@ -192,11 +192,9 @@ class PaperTranscription:
         return Discretisation([(X, "state7"), (U, "control"), (tau_f, "time")], equalities, rate_constraints,
                               final, dx_dt_end, tau_f * SECONDS_PER_TAU)
 
-    def guess(self, initial_bar: np.ndarray, final_bar: np.ndarray, tau_f: float) -> list:
-        n = self.intervals
-        fractions = np.arange(1, n + 1) / n
-        line = initial_bar[:, None] + (final_bar - initial_bar)[:, None] * fractions[None, :]
-        return [line[:N_STATES], line[N_STATES:], np.array([tau_f])]
+    def guess(self, profile, tau_f: float) -> list:
+        line = profile(np.arange(0, self.intervals + 1) / self.intervals)
+        return [line[:N_STATES, 1:], line[N_STATES:, :-1], np.array([tau_f])]
 
     def trajectory_bar(self, initial_bar, values):
         X, U = values[0], values[1]

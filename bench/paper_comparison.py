@@ -1,0 +1,65 @@
+"""The four cases of STUDIES.md that have the paper's numbers, CTO and RTO, on both transcriptions.
+
+Run: .venv/bin/python bench/paper_comparison.py [--transcription radau paper] [--out bench/paper_comparison.json]
+Prints a markdown table (used in docs/results.md) and writes every number to JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+from tiltrotor_advisor.parameters import Parameters
+from tiltrotor_advisor.solve import solve_case
+from tiltrotor_advisor.takeoff import TakeoffProcedure
+
+PAPER = {  # STUDIES.md, runway length in ft
+    "governor off (nominal)": ({}, "off", 667, 802),
+    "governor on": ({}, "on", 773, 1283),
+    "W = 13,000 lb": ({"weight_lb": 13000}, "off", 633, 802),
+    "W = 15,000 lb": ({"weight_lb": 15000}, "off", 710, 817),
+}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--transcription", nargs="+", default=["radau", "paper"])
+    parser.add_argument("--out", default="bench/paper_comparison.json")
+    args = parser.parse_args()
+    rows = []
+    for transcription in args.transcription:
+        for name, (values, governor, paper_cto, paper_rto) in PAPER.items():
+            row = {"case": name, "transcription": transcription, "governor": governor, **values}
+            for kind, paper in (("cto", paper_cto), ("rto", paper_rto)):
+                started = time.perf_counter()
+                result = solve_case(kind, TakeoffProcedure(), Parameters().with_values(**values), governor=governor,
+                                    transcription=transcription)
+                row[kind] = {"status": result["status"], "runway_ft": result["runway_ft"], "paper_ft": paper,
+                             "difference_percent": None if result["runway_ft"] is None else
+                             100.0 * (result["runway_ft"] - paper) / paper,
+                             "iterations": result["iterations"], "start": result["start"],
+                             "starts": result["starts"], "wall_time_s": time.perf_counter() - started,
+                             "max_resimulation_error_ft": result["max_resimulation_error_ft"],
+                             "terminal": result["terminal"],
+                             "rotor_speed_range": [min(result["trajectory"]["omega_rad_s"]) / 61.68,
+                                                   max(result["trajectory"]["omega_rad_s"]) / 61.68]}
+            rows.append(row)
+            print(json.dumps({"case": name, "transcription": transcription,
+                              "cto": row["cto"]["runway_ft"], "rto": row["rto"]["runway_ft"]}), flush=True)
+    Path(args.out).write_text(json.dumps(rows, indent=2))
+    print("\n| case | transcription | CTO ft | paper | diff | RTO ft | paper | diff |")
+    print("|---|---|---|---|---|---|---|---|")
+    for row in rows:
+        cells = []
+        for kind in ("cto", "rto"):
+            r = row[kind]
+            value = "failed" if r["runway_ft"] is None else f"{r['runway_ft']:,.0f}"
+            diff = "" if r["runway_ft"] is None else f"{r['difference_percent']:+.1f} %"
+            cells += [value, f"{r['paper_ft']:,}", diff]
+        print(f"| {row['case']} | {row['transcription']} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,14 @@
+"""`make bench`: every benchmark of the project, figures printed and written to bench/results.json."""
+
+import json
+import platform
+import time
+from pathlib import Path
+
+import solver_speed
+
+results = {"machine": {"python": platform.python_version(), "processor": platform.processor(),
+                       "date": time.strftime("%Y-%m-%d %H:%M")}}
+results["solver_speed"] = solver_speed.main()
+Path(__file__).with_name("results.json").write_text(json.dumps(results, indent=2, default=str))
+print("wrote bench/results.json")
