@@ -1,14 +1,12 @@
 """The optimal CTO and RTO: converged, every constraint met, re-flown, mesh-converged."""
 
-import math
-
 import numpy as np
 import pytest
 
 from tiltrotor_advisor.optimal_takeoff import GOVERNOR_BOUNDS, optimizer
 from tiltrotor_advisor.parameters import Parameters
 from tiltrotor_advisor.solve import solve_case
-from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
+from tiltrotor_advisor.takeoff import TakeoffProcedure
 
 P = Parameters()
 TOL = 1e-6

@@ -33,8 +33,9 @@ RTO_PITCH_DEG = (-5.0, 10.0)  # (46)
 RTO_NACELLE_MIN_DEG = 60.0  # (47)
 BRAKING_G = 0.2  # (42)
 FINAL_TIME_RANGE_S = (0.5, 40.0)
-VELOCITY = SCALE[1]
-EXTRA_OPTIONS: dict = {}
+VELOCITY_FT_S = SCALE[1]  # scales of the terminal constraints: MODEL.md section 5
+RADIUS_FT = SCALE[5]
+OMEGA0_NOMINAL = SCALE[4]
 
 
 class EndPoint:
@@ -63,7 +64,7 @@ def continued_takeoff(end: EndPoint):
     objective = end.x  # (34)
     return objective, [
         Requirement(end.h, CTO_HEIGHT_FT, math.inf, RADIUS_FT, "(35)", "height_ft"),
-        Requirement(end.h_dot, CTO_CLIMB_RATE_FPM / 60.0, math.inf, VELOCITY, "(36)", "climb_rate_ft_s"),
+        Requirement(end.h_dot, CTO_CLIMB_RATE_FPM / 60.0, math.inf, VELOCITY_FT_S, "(36)", "climb_rate_ft_s"),
         Requirement(end.w_dot, 0.0, 0.0, GRAVITY_FT_S2, "(37)", "w_dot_ft_s2"),
         Requirement(end.u_dot, 0.0, 0.0, GRAVITY_FT_S2, "(38)", "u_dot_ft_s2"),
         Requirement(end.q, 0.0, 0.0, 1.0, "(39)", "pitch_rate_rad_s"),
@@ -77,15 +78,14 @@ def rejected_takeoff(end: EndPoint):
     objective = end.x + end.x_dot ** 2 / (2 * BRAKING_G * GRAVITY_FT_S2)  # (42)
     return objective, [
         Requirement(end.h, 0.0, 0.0, RADIUS_FT, "(43)", "height_ft"),
-        Requirement(end.x_dot, -math.inf, RTO_TOUCHDOWN_SPEED_FT_S, VELOCITY, "(44)", "touchdown_speed_ft_s"),
-        Requirement(-end.h_dot, -math.inf, RTO_SINK_RATE_FT_S, VELOCITY, "(45)", "sink_rate_ft_s"),
+        Requirement(end.x_dot, -math.inf, RTO_TOUCHDOWN_SPEED_FT_S, VELOCITY_FT_S, "(44)", "touchdown_speed_ft_s"),
+        Requirement(-end.h_dot, -math.inf, RTO_SINK_RATE_FT_S, VELOCITY_FT_S, "(45)", "sink_rate_ft_s"),
         Requirement(end.theta, math.radians(RTO_PITCH_DEG[0]), math.radians(RTO_PITCH_DEG[1]), 1.0, "(46)",
                     "pitch_rad"),
         Requirement(end.nacelle, math.radians(RTO_NACELLE_MIN_DEG), math.inf, 1.0, "(47)", "nacelle_rad"),
     ]
 
 
-RADIUS_FT = SCALE[5]
 PROBLEMS = {"cto": continued_takeoff, "rto": rejected_takeoff}
 
 
@@ -131,7 +131,7 @@ class TakeoffOptimizer:
         self.n_rate_constraints = int(disc.rate_constraints.numel())
         nlp = {"x": w, "p": ca.vertcat(self.initial_bar, self.P), "f": objective / RADIUS_FT, "g": g}
         options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-9,
-                   "ipopt.max_iter": 3000, "ipopt.mu_strategy": "adaptive", **EXTRA_OPTIONS}
+                   "ipopt.max_iter": 3000, "ipopt.mu_strategy": "adaptive"}
         self.solver = ca.nlpsol(f"{kind}_{transcription}", "ipopt", nlp, options)
         self._nlp, self._options = nlp, options
         self._warm_solver = None
@@ -320,9 +320,6 @@ class TakeoffOptimizer:
             "power_required_hp": (outputs[0] / HP_TO_FT_LB_S).tolist(),
             "power_available_hp": (outputs[1] / HP_TO_FT_LB_S).tolist(),
         }
-
-
-OMEGA0_NOMINAL = SCALE[4]
 
 
 def augmented_initial(initial: InitialCondition, params: Parameters) -> np.ndarray:

@@ -20,9 +20,9 @@ import casadi as ca
 import numpy as np
 
 from .dynamics import equations_of_motion, model
-from .parameters import GRAVITY_FT_S2, HP_TO_FT_LB_S, KNOT_TO_FT_S, Parameters, ParameterError
+from .parameters import GRAVITY_FT_S2, KNOT_TO_FT_S, ParameterError, Parameters
 from .rotor import power_available
-from .trim import TrimError, trim, trim_unknowns
+from .trim import TrimError, trim
 
 
 @dataclass(frozen=True)

@@ -159,9 +159,6 @@ class RadauTranscription:
         Y = values[0]
         return self.node_fractions(), np.c_[initial_bar, Y]
 
-    def mesh_rates(self, values):
-        return values[1]  # (3, n): constant on each interval
-
     def interval_end_columns(self) -> list:
         """Columns of trajectory_bar that are interval ends (mesh points), the first being the start."""
         return [0] + [1 + k * self.degree + self.degree - 1 for k in range(self.intervals)]
