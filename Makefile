@@ -26,6 +26,8 @@ test: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/tiltrotor trim --speed 44 --flight-path-angle 8 --nacelle 70 --acceleration 0.2
 	$(BIN)/tiltrotor power-curve --out out/demo
+	$(BIN)/tiltrotor solve cto --out out/demo
+	$(BIN)/tiltrotor solve rto --out out/demo
 
 figures: $(STAMP)
 	$(BIN)/tiltrotor fit-figures --out docs/figures
