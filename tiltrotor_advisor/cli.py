@@ -174,9 +174,8 @@ def cmd_solve(args) -> int:
         raise BadInput(str(error)) from None
     if out is not None:
         from .figures import takeoff_figure
-        name = f"{args.problem}"
-        write_atomically(out / f"{name}.json", to_json(result))
-        takeoff_figure(result, out / f"{name}.png")
+        write_atomically(out / f"{args.problem}.json", to_json(result))
+        takeoff_figure(result, out / f"{args.problem}.png")
     if args.json:
         print(to_json(result))
     else:

@@ -242,14 +242,16 @@ class TakeoffOptimizer:
 
     # --- solve -------------------------------------------------------------
     def nlp_inputs(self, initial: InitialCondition, params: Parameters, governor: str = "off",
-                   rate_limit_scale: float = 1.0) -> dict:
-        """Parameter vector, bounds and the profile guess for a case: what any NLP solver needs."""
+                   rate_limit_scale: float = 1.0, with_guess: bool = True) -> dict:
+        """Parameter vector, bounds and (unless told not to) the profile guess: what any NLP solver needs."""
         initial_bar = augmented_initial(initial, params) / SCALE
         parameters = np.r_[initial_bar, initial.time_since_failure_s, initial.failure.power_before_failure_hp,
                            params.as_vector()]
         lbx, ubx, lbg, ubg = self.bounds(params, governor, rate_limit_scale)
-        return {"p": parameters, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg,
-                "x0": np.clip(self.default_guess(initial_bar), lbx, ubx)}
+        inputs = {"p": parameters, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
+        if with_guess:
+            inputs["x0"] = np.clip(self.default_guess(initial_bar), lbx, ubx)
+        return inputs
 
     def solve(self, initial: InitialCondition, params: Parameters, governor: str = "off",
               rate_limit_scale: float = 1.0, warm: dict | None = None, check: bool = True
@@ -260,7 +262,7 @@ class TakeoffOptimizer:
         """
         if governor not in GOVERNOR_BOUNDS:
             raise ValueError(f"governor {governor!r} is not one of {', '.join(GOVERNOR_BOUNDS)}")
-        arguments = self.nlp_inputs(initial, params, governor, rate_limit_scale)
+        arguments = self.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=warm is None)
         parameters = arguments["p"]
         if warm is not None:
             arguments.update(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
@@ -272,7 +274,7 @@ class TakeoffOptimizer:
         w = np.array(out["x"]).ravel()
         status = {"Solve_Succeeded": "optimal", "Infeasible_Problem_Detected": "infeasible"}.get(
             stats["return_status"], "failed")
-        solution = self._solution(w, parameters, initial, params, status, stats, solve_time)
+        solution = self._solution(w, parameters, params, status, stats, solve_time)
         if check:
             solution.resimulation = resimulate(self.transcription, self.unpack(w), parameters)
             solution.max_resimulation_error_ft = max(solution.resimulation["max_x_error_ft"],
@@ -280,8 +282,8 @@ class TakeoffOptimizer:
         warm_next = {"x": w, "lam_x": np.array(out["lam_x"]).ravel(), "lam_g": np.array(out["lam_g"]).ravel()}
         return solution, warm_next
 
-    def _solution(self, w, parameters, initial, params, status, stats, solve_time) -> Solution:
-        objective, t_f, terminal, final_state, final_rate = (np.array(v).ravel() for v in self.report(w, parameters))
+    def _solution(self, w, parameters, params, status, stats, solve_time) -> Solution:
+        objective, t_f, _, final_state, final_rate = (np.array(v).ravel() for v in self.report(w, parameters))
         end = EndPoint(final_state, final_rate)
         if self.kind == "cto":
             terminal_report = {"height_ft": end.h, "climb_rate_fpm": end.h_dot * 60.0, "w_dot_ft_s2": end.w_dot,
@@ -308,7 +310,7 @@ class TakeoffOptimizer:
         P = parameters[AUGMENTED:]
         outputs = np.array(f.map(len(taus))(y_bar[:N_STATES], y_bar[N_STATES:], taus,
                                              np.repeat(P[:, None], len(taus), axis=1))[2])
-        thrust = np.array([float(thrust_from_ctbar(c, om, params)) for c, om in zip(y[7], y[4])])
+        thrust = thrust_from_ctbar(y[7], y[4], params)
         return {
             "time_s": (fractions * t_f).tolist(),
             "w_ft_s": y[0].tolist(), "u_ft_s": y[1].tolist(), "theta_deg": np.degrees(y[2]).tolist(),

@@ -44,9 +44,10 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
     attempts = []
     solution, warm = opt.solve(initial, params, governor, rate_limit_scale)
     attempts.append(("profile guess", solution, warm))
-    status, reference_warm = _reference(problem, governor, nodes, transcription)
     is_nominal = procedure == TakeoffProcedure() and params == Parameters() and rate_limit_scale == 1.0
-    if status == "optimal" and not is_nominal:
+    status, reference_warm = ("nominal", None) if is_nominal else _reference(problem, governor, nodes,
+                                                                             transcription)
+    if status == "optimal":
         warm_step, nominal_procedure, nominal_params = reference_warm, TakeoffProcedure(), Parameters()
         for fraction in CONTINUATION_STEPS:
             step_procedure = blend(nominal_procedure, procedure, fraction)
