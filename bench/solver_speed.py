@@ -3,14 +3,18 @@
 Run: .venv/bin/python bench/solver_speed.py   (part of `make bench`; prints figures, returns them as JSON)
 Targets (issue 3): cold under 0.5 s, warm under 50 ms, at least 20 times faster than the paper's method
 (the 21-node forward-difference scheme with finite-difference Jacobians, here SciPy's SLSQP).
+Cold runs use the compiled per-point functions from the cache (compiled.py); the one-off compile and a
+run without compiling are measured too.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -32,12 +36,21 @@ print(json.dumps({{"model_s": ready - started, "build_s": opt.build_time_s, "sol
 """
 
 
-def cold(kind: str, transcription: str, repeats: int = 3) -> dict:
-    runs = []
-    for _ in range(repeats):
-        out = subprocess.run([sys.executable, "-c", COLD.format(kind=kind, transcription=transcription)],
-                             capture_output=True, text=True, check=True).stdout
-        runs.append(json.loads(out.strip().splitlines()[-1]))
+def _fresh_process(kind: str, transcription: str, environment: dict | None = None) -> dict:
+    out = subprocess.run([sys.executable, "-c", COLD.format(kind=kind, transcription=transcription)],
+                         capture_output=True, text=True, check=True, env={**os.environ, **(environment or {})})
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def first_compile() -> dict:
+    """A fresh process with an empty cache: generating and compiling the per-point functions (compiled.py)."""
+    with tempfile.TemporaryDirectory() as cache:
+        run = _fresh_process("cto", "radau", {"TILTROTOR_CACHE_DIR": cache})
+    return {"build_with_compile_s": run["build_s"], "note": "once per machine and model version (one ODE kind)"}
+
+
+def cold(kind: str, transcription: str, repeats: int = 3, environment: dict | None = None) -> dict:
+    runs = [_fresh_process(kind, transcription, environment) for _ in range(repeats)]
     return {"median_cold_s": statistics.median(r["cold_s"] for r in runs),
             "median_build_s": statistics.median(r["build_s"] for r in runs),
             "median_first_solve_s": statistics.median(r["solve_s"] for r in runs),
@@ -45,22 +58,29 @@ def cold(kind: str, transcription: str, repeats: int = 3) -> dict:
             "iterations": runs[0]["iterations"], "status": runs[0]["status"], "runway_ft": runs[0]["runway_ft"]}
 
 
+WARM_CASES = {"weight +100 lb": ({"weight_lb": 14100.0}, {}), "weight +500 lb": ({"weight_lb": 14500.0}, {}),
+              "failure 1 ft higher": ({}, {"failure_height_ft": 11.0})}
+
+
 def warm(kind: str, transcription: str, repeats: int = 5) -> dict:
+    """Re-solves from the nominal primal-dual solution: neighbours of a sweep and an on-line re-plan."""
     from tiltrotor_advisor.optimal_takeoff import optimizer
     from tiltrotor_advisor.parameters import Parameters
     from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
     p = Parameters()
     opt = optimizer(kind, transcription, 20)
     nominal, start = opt.solve(initial_condition(TakeoffProcedure(), p), p, check=False)
-    neighbour = p.with_values(weight_lb=14100.0)
-    ic = initial_condition(TakeoffProcedure(), neighbour)
-    times, iterations = [], []
-    for _ in range(repeats):
-        solution, _ = opt.solve(ic, neighbour, warm=start, check=False)
-        times.append(solution.solve_time_s)
-        iterations.append(solution.iterations)
-    return {"median_warm_s": statistics.median(times), "warm_iterations": iterations[0],
-            "warm_case": "14,100 lb from the 14,000 lb solution", "warm_status": solution.status}
+    figures = {}
+    for name, (changes, procedure) in WARM_CASES.items():
+        neighbour = p.with_values(**changes)
+        ic = initial_condition(TakeoffProcedure(**procedure), neighbour)
+        runs = [opt.solve(ic, neighbour, warm=start, check=False)[0] for _ in range(repeats)]
+        figures[name] = {"median_s": statistics.median(r.solve_time_s for r in runs),
+                         "iterations": runs[0].iterations, "status": runs[0].status, "runway_ft": runs[0].runway_ft}
+    first = figures["weight +100 lb"]
+    return {"median_warm_s": first["median_s"], "warm_iterations": first["iterations"],
+            "warm_case": "14,100 lb from the 14,000 lb solution", "warm_status": first["status"],
+            "warm_cases": figures}
 
 
 def slsqp_baseline(kind: str) -> dict:
@@ -101,22 +121,35 @@ def slsqp_baseline(kind: str) -> dict:
             "ipopt_iterations": ipopt.iterations, "speed_ratio": elapsed / ipopt.solve_time_s}
 
 
+TARGETS = {"cold_s": 0.5, "warm_s": 0.05, "baseline_ratio": 20.0}
+
+
 def main() -> dict:
-    figures = {}
+    figures = {"first_compile": first_compile()}
+    print(f"first build with compiling (empty cache): {figures['first_compile']['build_with_compile_s']:.1f} s",
+          flush=True)
+    vm = cold("cto", "radau", repeats=1, environment={"TILTROTOR_COMPILE": "0"})
+    figures["cto_radau_virtual_machine"] = vm
+    print(f"cto_radau without compiling (CasADi virtual machine): cold {vm['median_cold_s']:.2f} s "
+          f"(build {vm['median_build_s']:.2f} s)", flush=True)
     for kind in ("cto", "rto"):
         for transcription in ("radau", "paper"):
             key = f"{kind}_{transcription}"
-            figures[key] = {**cold(kind, transcription), **warm(kind, transcription)}
-            print(f"{key}: cold {figures[key]['median_cold_s']:.2f} s (build {figures[key]['median_build_s']:.2f} s), "
-                  f"{figures[key]['iterations']} iterations; warm {figures[key]['median_warm_s'] * 1000:.0f} ms, "
-                  f"{figures[key]['warm_iterations']} iterations; runway {figures[key]['runway_ft']:.1f} ft",
-                  flush=True)
+            entry = figures[key] = {**cold(kind, transcription), **warm(kind, transcription)}
+            entry["meets_cold_target"] = entry["median_cold_s"] < TARGETS["cold_s"]
+            entry["meets_warm_target"] = entry["median_warm_s"] < TARGETS["warm_s"]
+            others = ", ".join(f"{name} {c['median_s'] * 1000:.0f} ms / {c['iterations']} it"
+                               for name, c in entry["warm_cases"].items())
+            print(f"{key}: cold {entry['median_cold_s']:.3f} s (build {entry['median_build_s']:.3f} s), "
+                  f"{entry['iterations']} iterations; warm {others}; runway {entry['runway_ft']:.1f} ft", flush=True)
         base = slsqp_baseline(kind)
+        base["meets_ratio_target"] = base["speed_ratio"] >= TARGETS["baseline_ratio"]
         figures[f"{kind}_baseline"] = base
         print(f"{kind} baseline SLSQP + finite differences (21 nodes): {base['slsqp_s']:.1f} s, "
               f"{base['slsqp_iterations']} iterations, success {base['slsqp_success']}, runway "
-              f"{base['slsqp_runway_ft']:.1f} ft; IPOPT exact derivatives same scheme {base['ipopt_paper_s']:.2f} s "
-              f"({base['ipopt_paper_runway_ft']:.1f} ft): ratio {base['speed_ratio']:.1f}x", flush=True)
+              f"{base['slsqp_runway_ft']:.1f} ft; IPOPT exact derivatives same scheme {base['ipopt_paper_s']:.3f} s "
+              f"({base['ipopt_paper_runway_ft']:.1f} ft): ratio {base['speed_ratio']:.0f}x", flush=True)
+    figures["targets"] = TARGETS
     return figures
 
 

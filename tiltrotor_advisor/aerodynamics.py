@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from .aero_fits import airplane_weight, xv15_coefficients
+from .expansion import DIRECT
 from .smooth import sigmoid, smooth_norm, softplus
 
 SPEED_FLOOR_FT_S = 0.01  # a flow speed of zero has no direction: below this the coefficients fade out with q
@@ -85,15 +86,16 @@ def _lift_drag_components(lift, drag, cos_a, sin_a):
     return -lift * cos_a - drag * sin_a, lift * sin_a - drag * cos_a
 
 
-def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p) -> Airframe:
+def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p, evaluation=DIRECT) -> Airframe:
+    """Forces and moment; the coefficient fits evaluated as ``evaluation`` says (expansion.py)."""
     coefficients = xv15_coefficients()
     rho = p.air_density
     deg = ca.pi / 180.0
     # fuselage (A4)-(A6)
     fus = local_flow(u - q * p.fuselage_ac_above_ft, w + q * p.fuselage_ac_aft_ft, rho)
-    lift_f = fus.dynamic_pressure * coefficients.fuselage_lift(fus.cos_angle, fus.sin_angle)
-    drag_f = fus.dynamic_pressure * coefficients.fuselage_drag(fus.cos_angle, fus.sin_angle)
-    moment_f = fus.dynamic_pressure * coefficients.fuselage_moment(fus.cos_angle, fus.sin_angle)
+    lift_f, drag_f, moment_f = (fus.dynamic_pressure * value for value in evaluation.curves(
+        (coefficients.fuselage_lift, coefficients.fuselage_drag, coefficients.fuselage_moment),
+        fus.cos_angle, fus.sin_angle))
     # wing in free stream and in slip stream (A7)-(A11), (A21), (A22)
     tilt = nacelle - cyclic
     u_w, w_w = u - q * p.wing_ac_above_ft, w + q * p.wing_ac_aft_ft
@@ -106,11 +108,12 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p) -> A
     to_airplane = airplane_weight(mast_fraction, softplus)
 
     def wing_coefficients(flow: Flow):
-        c, s = rotated(flow, p.wing_incidence_deg * deg)
-        return ((1 - to_airplane) * coefficients.wing_lift_helicopter(c, s)
-                + to_airplane * coefficients.wing_lift_airplane(c, s),
-                (1 - to_airplane) * coefficients.wing_drag_helicopter(c, s)
-                + to_airplane * coefficients.wing_drag_airplane(c, s))
+        lift_h, lift_a, drag_h, drag_a = evaluation.curves(
+            (coefficients.wing_lift_helicopter, coefficients.wing_lift_airplane,
+             coefficients.wing_drag_helicopter, coefficients.wing_drag_airplane),
+            *rotated(flow, p.wing_incidence_deg * deg))
+        return ((1 - to_airplane) * lift_h + to_airplane * lift_a,
+                (1 - to_airplane) * drag_h + to_airplane * drag_a)
 
     cl_fs, cd_fs = wing_coefficients(wfs)
     cl_ss, cd_ss = wing_coefficients(wss)
@@ -120,13 +123,14 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p) -> A
         * coefficients.wing_moment(mast_fraction)
     # horizontal stabilizer (A12), in the wing's downwash
     c_wing, s_wing = rotated(wfs, p.wing_incidence_deg * deg)
-    downwash = p.downwash_factor * deg * coefficients.downwash(c_wing, s_wing, mast_fraction)
+    downwash = p.downwash_factor * deg * evaluation.surface(coefficients.downwash, c_wing, s_wing, mast_fraction)
     tail = local_flow(u - q * p.tail_ac_above_ft, w + q * p.tail_ac_aft_ft, rho)
     cos_t, sin_t = rotated(tail, -downwash)  # local flow at the tail
     c_hs, s_hs = rotated(Flow(0, cos_t, sin_t), p.tail_incidence_deg * deg)
     q_hs = p.tail_efficiency * tail.dynamic_pressure
-    lift_hs = q_hs * p.tail_area_ft2 * coefficients.tail_lift(c_hs, s_hs, stick_fraction)
-    drag_hs = q_hs * p.tail_area_ft2 * p.tail_drag_factor * coefficients.tail_drag(c_hs, s_hs)
+    lift_hs = q_hs * p.tail_area_ft2 * evaluation.surface(coefficients.tail_lift, c_hs, s_hs, stick_fraction)
+    drag_hs = q_hs * p.tail_area_ft2 * p.tail_drag_factor * evaluation.curves((coefficients.tail_drag,),
+                                                                              c_hs, s_hs)[0]
 
     z_f, x_f = _lift_drag_components(lift_f, drag_f, fus.cos_angle, fus.sin_angle)
     z_wfs, x_wfs = _lift_drag_components(lift_wfs, drag_wfs, wfs.cos_angle, wfs.sin_angle)

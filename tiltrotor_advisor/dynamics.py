@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 
 from .aerodynamics import airframe
+from .expansion import DIRECT
 from .parameters import GRAVITY_FT_S2, HP_TO_FT_LB_S, Parameters
 from .rotor import rotor_state
 
@@ -42,13 +43,16 @@ def stick_mixing(stick, nacelle, p):
     return p.cyclic_max_deg * deg * fraction * ca.sin(nacelle), p.elevator_max_deg * deg * fraction
 
 
-def equations_of_motion(state, control, power_available, p, induced_ratio=None) -> Motion:
-    """State derivative, eqs. (1)-(7); ``power_available`` in ft lb/s for both rotors (eq. 5)."""
+def equations_of_motion(state, control, power_available, p, induced_ratio=None, evaluation=DIRECT) -> Motion:
+    """State derivative, eqs. (1)-(7); ``power_available`` in ft lb/s for both rotors (eq. 5).
+
+    ``evaluation`` (expansion.py) says how the fits and the inflow root are evaluated.
+    """
     w, u, theta, q, omega, h, x = (state[i] for i in range(7))
     thrust, stick, nacelle = (control[i] for i in range(3))
     beta, elevator = stick_mixing(stick, nacelle, p)
-    rotor = rotor_state(u, w, q, thrust, beta, nacelle, omega, p, induced_ratio)
-    air = airframe(u, w, q, beta, stick / p.stick_max_in, nacelle, rotor.induced_velocity, p)
+    rotor = rotor_state(u, w, q, thrust, beta, nacelle, omega, p, induced_ratio, evaluation)
+    air = airframe(u, w, q, beta, stick / p.stick_max_in, nacelle, rotor.induced_velocity, p, evaluation)
     m, g = p.mass_slug, GRAVITY_FT_S2
     tilt = nacelle - beta
     w_dot = (air.force_z - 2 * thrust * ca.sin(tilt)) / m + g * ca.cos(theta) + q * u  # (1)

@@ -20,6 +20,7 @@ interpolation between the tabulated columns, each column its own series.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import casadi as ca
@@ -64,7 +65,17 @@ class FourierFit:
 
     def __call__(self, cos_alpha, sin_alpha, basis=None):
         basis = basis if basis is not None else fourier_basis(cos_alpha, sin_alpha, self.harmonics)
-        return sum(float(c) * b for c, b in zip(self.coefficients, basis))
+        return _dot(self.coefficients, basis)
+
+    def expansion(self, basis) -> tuple:
+        """f and its first and second derivatives in (cos alpha, sin alpha) = (c, s), from ``basis``.
+
+        With z = c + i s the basis is [1, Re z, Im z, Re z^2, ...], so
+        f = Re F(z), F(z) = sum_k (a_k - i b_k) z^k, a polynomial: f_c = Re F',
+        f_s = -Im F', f_cc = -f_ss = Re F'', f_cs = -Im F''.  Returned:
+        (f, Re F', Im F', Re F'', Im F'').
+        """
+        return tuple(_dot(row, basis) for row in _derivative_rows(self.coefficients))
 
     def at_degrees(self, alpha_deg):
         """Numeric evaluation at angles in degrees (numpy)."""
@@ -95,6 +106,40 @@ class CubicSplineBasis:
         return values
 
 
+@lru_cache(maxsize=None)
+def _derivative_rows_cached(coefficients: tuple) -> tuple:
+    c = np.asarray(coefficients)
+    harmonics = (len(c) - 1) // 2
+    a, b = np.r_[c[0], c[1::2]], np.r_[0.0, c[2::2]]  # a_k, b_k for k = 0..K
+
+    def cos_index(j):  # position of Re z^j in the basis
+        return 0 if j == 0 else 2 * j - 1
+
+    rows = np.zeros((5, len(c)))
+    rows[0] = c
+    for k in range(1, harmonics + 1):
+        for order, (re_row, im_row) in ((1, (1, 2)), (2, (3, 4))):
+            j = k - order
+            if j < 0:
+                continue
+            factor = k if order == 1 else k * (k - 1)
+            # (a - i b)(Re z^j + i Im z^j) = (a Re + b Im) + i (a Im - b Re)
+            rows[re_row, cos_index(j)] += factor * a[k]
+            rows[im_row, cos_index(j)] -= factor * b[k]
+            if j > 0:
+                rows[re_row, 2 * j] += factor * b[k]
+                rows[im_row, 2 * j] += factor * a[k]
+    return tuple(map(tuple, rows))
+
+
+def _derivative_rows(coefficients: np.ndarray) -> list:
+    return [np.array(row) for row in _derivative_rows_cached(tuple(float(v) for v in coefficients))]
+
+
+def _dot(coefficients, basis):
+    return sum(float(c) * b for c, b in zip(coefficients, basis) if c != 0.0)
+
+
 def _piecewise(y, inner_breaks, polys):
     if isinstance(y, (ca.SX, ca.MX)):
         result = polys[-1]
@@ -115,8 +160,11 @@ class FourierSurface:
 
     def __call__(self, cos_alpha, sin_alpha, y):
         shared = fourier_basis(cos_alpha, sin_alpha, self.columns[0].harmonics)
-        weights = self.basis(y)
-        return sum(w * column(cos_alpha, sin_alpha, shared) for w, column in zip(weights, self.columns))
+        return self.combine([column(cos_alpha, sin_alpha, shared) for column in self.columns], y)
+
+    def combine(self, column_values, y):
+        """The surface at y from the values of its columns (at one alpha)."""
+        return sum(w * v for w, v in zip(self.basis(y), column_values))
 
     def at_degrees(self, alpha_deg, y):
         radians = np.radians(np.asarray(alpha_deg, dtype=float))

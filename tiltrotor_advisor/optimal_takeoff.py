@@ -17,11 +17,12 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from .composite_nlp import CompositeNlp
 from .parameters import GRAVITY_FT_S2, HP_TO_FT_LB_S, KNOT_TO_FT_S, Parameters
 from .resimulation import resimulate
 from .takeoff import InitialCondition
 from .transcription import (AUGMENTED, N_STATES, SCALE, SECONDS_PER_TAU, ctbar_per_ct, make_transcription,
-                            takeoff_ode, thrust_from_ctbar)
+                            TakeoffOde, takeoff_ode, thrust_from_ctbar)
 
 KINDS = ("cto", "rto")
 GOVERNOR_BOUNDS = {"off": (0.78, 1.10), "on": (0.998, 1.002)}  # Omega / Omega0 after the delay (section 10)
@@ -33,6 +34,10 @@ RTO_PITCH_DEG = (-5.0, 10.0)  # (46)
 RTO_NACELLE_MIN_DEG = 60.0  # (47)
 BRAKING_G = 0.2  # (42)
 FINAL_TIME_RANGE_S = (0.5, 40.0)
+# How far IPOPT moves a warm start off its active bounds.  A neighbour's solution sits on them, and a
+# tighter push (1e-9) made the first steps too short to use: 12-16 instead of 10-11 iterations for a
+# 100 lb weight change, 33-69 instead of 13-15 for 500 lb (docs/benchmarks.md).
+WARM_START_BOUND_PUSH = 1e-2
 VELOCITY_FT_S = SCALE[1]  # scales of the terminal constraints: MODEL.md section 5
 RADIUS_FT = SCALE[5]
 OMEGA0_NOMINAL = SCALE[4]
@@ -116,7 +121,7 @@ class TakeoffOptimizer:
         started = time.perf_counter()
         self.kind = kind
         self.transcription = make_transcription(transcription, intervals)
-        n_p = int(takeoff_ode().problem_parameters.numel())
+        n_p = TakeoffOde.N_PROBLEM_PARAMETERS
         self.initial_bar = ca.MX.sym("initial", AUGMENTED)
         self.P = ca.MX.sym("P", n_p)
         disc = self.transcription.build(self.initial_bar, self.P)
@@ -129,25 +134,30 @@ class TakeoffOptimizer:
         g = ca.vertcat(disc.equalities, disc.rate_constraints, terminal)
         self.n_equalities = int(disc.equalities.numel())
         self.n_rate_constraints = int(disc.rate_constraints.numel())
-        nlp = {"x": w, "p": ca.vertcat(self.initial_bar, self.P), "f": objective / RADIUS_FT, "g": g}
+        p = ca.vertcat(self.initial_bar, self.P)
+        composite = CompositeNlp(w, p, objective / RADIUS_FT, g, disc.evaluations)
+        nlp = composite.nlp
         options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-9,
-                   "ipopt.max_iter": 3000, "ipopt.mu_strategy": "adaptive"}
+                   "ipopt.max_iter": 3000, "ipopt.mu_strategy": "adaptive", "calc_lam_p": False,
+                   "no_nlp_grad": True,  # would differentiate the compiled functions, which have no derivatives
+                   **composite.options}
         self.solver = ca.nlpsol(f"{kind}_{transcription}", "ipopt", nlp, options)
         self._nlp, self._options = nlp, options
         self._warm_solver = None
-        self.nlp_function = ca.Function("nlp", [w, nlp["p"]], [nlp["f"], g])  # for baselines and checks
-        self.report = ca.Function("report", [w, ca.vertcat(self.initial_bar, self.P)],
-                                  [objective, disc.final_time_s, terminal, disc.final_state, disc.final_rate])
+        self.nlp_function = ca.Function("nlp", [w, p], [nlp["f"], nlp["g"]])  # for baselines and checks
+        self.report = ca.Function("report", [w, p], composite.substitute(
+            objective, disc.final_time_s, terminal, disc.final_state, disc.final_rate))
         self.build_time_s = time.perf_counter() - started
 
     @property
     def warm_solver(self):
         """The same NLP with IPOPT told to trust the given primal-dual point (built on first use)."""
         if self._warm_solver is None:
-            options = {**self._options, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
-                       "ipopt.warm_start_bound_push": 1e-9, "ipopt.warm_start_bound_frac": 1e-9,
-                       "ipopt.warm_start_slack_bound_push": 1e-9, "ipopt.warm_start_slack_bound_frac": 1e-9,
-                       "ipopt.warm_start_mult_bound_push": 1e-9}
+            push = WARM_START_BOUND_PUSH
+            options = {**self._options, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                       "ipopt.warm_start_bound_push": push, "ipopt.warm_start_bound_frac": push,
+                       "ipopt.warm_start_slack_bound_push": push, "ipopt.warm_start_slack_bound_frac": push,
+                       "ipopt.warm_start_mult_bound_push": push}
             self._warm_solver = ca.nlpsol(f"{self.kind}_{self.transcription.name}_warm", "ipopt", self._nlp,
                                           options)
         return self._warm_solver
@@ -306,7 +316,7 @@ class TakeoffOptimizer:
         fractions, y_bar = self.transcription.trajectory_bar(parameters[:AUGMENTED], values)
         y = y_bar * SCALE[:, None]
         taus = fractions * t_f / SECONDS_PER_TAU
-        f = takeoff_ode().values
+        f = takeoff_ode().evaluator("values")
         P = parameters[AUGMENTED:]
         outputs = np.array(f.map(len(taus))(y_bar[:N_STATES], y_bar[N_STATES:], taus,
                                              np.repeat(P[:, None], len(taus), axis=1))[2])

@@ -14,7 +14,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from .transcription import AUGMENTED, N_STATES, SCALE, takeoff_ode
+from .transcription import AUGMENTED, N_STATES, SCALE, TakeoffOde, takeoff_ode
 
 
 @lru_cache(maxsize=None)
@@ -23,7 +23,7 @@ def _interval_integrator(carry_controls: bool):
     ode = takeoff_ode()
     f = ode.rates if carry_controls else ode.values
     n_state = AUGMENTED if carry_controls else N_STATES
-    n_p = int(ode.problem_parameters.numel())
+    n_p = TakeoffOde.N_PROBLEM_PARAMETERS
     y = ca.SX.sym("y", n_state)
     p = ca.SX.sym("p", 2 + 3 + n_p)
     s = ca.SX.sym("s")

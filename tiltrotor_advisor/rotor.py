@@ -15,11 +15,13 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from .expansion import DIRECT
 from .parameters import HP_TO_FT_LB_S
 from .smooth import sigmoid
 
 NEWTON_STEPS = 12
 NEWTON_SLOPE_FLOOR = 0.05
+POLISH_STEPS = 3  # from a converged root: value, gradient and Hessian to ~1e-10 (expansion.py)
 VORTEX_RING_BLEND_WIDTH = 0.02  # in the boundary function (2 Uc + 3)^2 + Ut^2 - 1
 THRUST_FLOOR_LB = 1.0  # keeps v_h real while a solver tries a non-positive thrust
 ADVANCE_RATIO_COEFFICIENT = 4.7  # eq. (20)
@@ -45,7 +47,12 @@ def momentum_inflow(climb_ratio, tangential_ratio, steps: int = NEWTON_STEPS):
     normal = -0.5 * uc + ca.sqrt(0.25 * uc * uc + 1.0)
     windmill = 1.0 / ca.sqrt(uc * uc + ut * ut + 1e-6)
     fast_descent = sigmoid(-1.5 - uc, 0.05)
-    v = (1.0 - fast_descent) * normal + fast_descent * windmill
+    return newton_steps((1.0 - fast_descent) * normal + fast_descent * windmill, uc, ut, steps)
+
+
+def newton_steps(v, climb_ratio, tangential_ratio, steps: int):
+    """``steps`` safeguarded Newton steps on eq. (16) from ``v``."""
+    uc, ut = climb_ratio, tangential_ratio
     for _ in range(steps):
         residual = momentum_residual(v, uc, ut)
         slope = 2.0 * v * ((uc + v) ** 2 + ut * ut) + 2.0 * v * v * (uc + v)
@@ -64,11 +71,16 @@ def vortex_ring_weight(climb_ratio, tangential_ratio):
     return sigmoid(inside, VORTEX_RING_BLEND_WIDTH)
 
 
-def induced_velocity_ratio(climb_ratio, tangential_ratio):
-    """v = v_i / v_h, eqs. (16)-(17) blended."""
+def induced_velocity_ratio(climb_ratio, tangential_ratio, evaluation=DIRECT):
+    """v = v_i / v_h, eqs. (16)-(17) blended (the momentum root as ``evaluation`` says)."""
     weight = vortex_ring_weight(climb_ratio, tangential_ratio)
-    return ((1.0 - weight) * momentum_inflow(climb_ratio, tangential_ratio)
+    return ((1.0 - weight) * _momentum_root(climb_ratio, tangential_ratio, evaluation)
             + weight * vortex_ring_inflow(climb_ratio, tangential_ratio))
+
+
+def _momentum_root(climb_ratio, tangential_ratio, evaluation):
+    return evaluation.root(lambda: momentum_inflow(climb_ratio, tangential_ratio),
+                           lambda start: newton_steps(start, climb_ratio, tangential_ratio, POLISH_STEPS))
 
 
 @dataclass
@@ -90,12 +102,13 @@ class RotorState:
         return self.power_required / HP_TO_FT_LB_S
 
 
-def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, p, induced_ratio=None) -> RotorState:
+def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, p, induced_ratio=None,
+                evaluation=DIRECT) -> RotorState:
     """Inflow and power of each rotor (both alike) at body velocities u, w (ft/s), pitch rate q.
 
     ``thrust`` is of one rotor (lb), ``cyclic`` beta and ``nacelle`` i_n in rad.
     ``induced_ratio`` may be given (an optimizer's algebraic variable), else it
-    is solved here.
+    is solved here, directly or as ``evaluation`` (expansion.py) says.
     """
     tilt = nacelle - cyclic
     lever = p.mast_length_ft
@@ -106,7 +119,7 @@ def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, p, induced_ratio=
     positive_thrust = ca.sqrt(thrust * thrust + THRUST_FLOOR_LB ** 2)
     v_h = ca.sqrt(positive_thrust / (2.0 * rho * area))  # (14)
     uc, ut = climb / v_h, tangential / v_h  # (15)
-    v = induced_velocity_ratio(uc, ut) if induced_ratio is None else induced_ratio
+    v = induced_velocity_ratio(uc, ut, evaluation) if induced_ratio is None else induced_ratio
     tip_speed = rotor_speed * p.rotor_radius_ft
     ct = thrust / (rho * area * tip_speed ** 2)  # (21)
     mu = tangential / tip_speed  # (22)

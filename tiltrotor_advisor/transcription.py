@@ -20,12 +20,16 @@ Two transcriptions give the same pieces to the problem:
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
 
 from .dynamics import equations_of_motion, model
+from . import compiled
+from .composite_nlp import Evaluation, Pointwise
+from .expansion import DIRECT, Expanded, Recording
 from .parameters import Parameters
 from .rotor import power_available
 
@@ -59,35 +63,102 @@ class TakeoffOde:
     ``values``: (x_bar[7], controls[3], tau, P) -> dx_bar/dtau[7], dx/dt[7], outputs
     with P = [time since failure at tau = 0 (s), power before failure (hp), model parameters]
     and outputs = [power required (ft lb/s), power available, C_T, induced velocity].
+    ``evaluation`` is what the transcriptions use: the same ODE at many points,
+    differentiated point by point (composite_nlp.py, expansion.py).
     """
 
-    def __init__(self):
-        m = model()
-        p = m.parameters
-        self.problem_parameters = ca.vertcat(ca.SX.sym("t0"), ca.SX.sym("p_before_hp"), m.parameter_vector)
-        tau = ca.SX.sym("tau")
-        y_bar = ca.SX.sym("y", AUGMENTED)
-        x_bar = ca.SX.sym("x", N_STATES)
-        c = ca.SX.sym("c", N_CONTROLS)
-        self.rates = self._function("ode_rates", y_bar, y_bar[N_STATES:], c, tau, p, carry_controls=True)
-        self.values = self._function("ode_values", x_bar, c, c, tau, p, carry_controls=False)
+    N_PROBLEM_PARAMETERS = 2 + len(fields(Parameters))
 
-    def _function(self, name, state_bar, controls, second_input, tau, p, carry_controls):
-        P = self.problem_parameters
+    def __init__(self):
+        self._pointwise = {}
+
+    @cached_property
+    def _symbols(self):
+        """The model graph and the symbols of its inputs (built on first use: about a second)."""
+        m = model()
+        P = ca.vertcat(ca.SX.sym("t0"), ca.SX.sym("p_before_hp"), m.parameter_vector)
+        inputs = {"rates": (ca.SX.sym("y", AUGMENTED), ca.SX.sym("r", N_CONTROLS)),
+                  "values": (ca.SX.sym("x", N_STATES), ca.SX.sym("c", N_CONTROLS))}
+        return m.parameters, P, inputs, ca.SX.sym("tau")
+
+    @property
+    def problem_parameters(self):
+        return self._symbols[1]
+
+    @cached_property
+    def rates(self) -> ca.Function:
+        return self._function("rates", DIRECT)
+
+    @cached_property
+    def values(self) -> ca.Function:
+        return self._function("values", DIRECT)
+
+    def _expressions(self, kind: str, evaluation):
+        p, P, inputs, tau = self._symbols
+        state_bar, second = inputs[kind]
+        controls = state_bar[N_STATES:] if kind == "rates" else second
         x = state_bar[:N_STATES] * SCALE[:N_STATES]
         t_since_failure = P[0] + tau * SECONDS_PER_TAU
         p_available = power_available(t_since_failure, P[1], p)
         physical_control = ca.vertcat(thrust_from_ctbar(controls[0], x[4], p), controls[1] * p.stick_max_in,
                                       controls[2])
-        motion = equations_of_motion(x, physical_control, p_available, p)
+        motion = equations_of_motion(x, physical_control, p_available, p, evaluation=evaluation)
         dx_dt = motion.derivative
         d_bar = dx_dt * SECONDS_PER_TAU / SCALE[:N_STATES]
-        if carry_controls:
-            d_bar = ca.vertcat(d_bar, second_input)
+        if kind == "rates":
+            d_bar = ca.vertcat(d_bar, second)
         outputs = ca.vertcat(motion.outputs["power_required"], p_available, motion.outputs["thrust_coefficient"],
                              motion.outputs["induced_velocity"])
-        return ca.Function(name, [state_bar, second_input, tau, P], [d_bar, dx_dt, outputs],
+        return [d_bar, dx_dt, outputs]
+
+    def _function(self, kind: str, evaluation, name: str | None = None):
+        _, P, inputs, tau = self._symbols
+        state_bar, second = inputs[kind]
+        return ca.Function(name or f"ode_{kind}", [state_bar, second, tau, P], self._expressions(kind, evaluation),
                            ["y", "c", "tau", "p"], ["dy", "dx_dt", "out"])
+
+    def pointwise(self, kind: str) -> Pointwise:
+        """The ODE at one point z = [state, second input, tau] for composite_nlp.py, compiled (compiled.py).
+
+        Its output is [dy (scaled), dx/dt (physical)]; the Jacobian and Hessian
+        come from the second pass of expansion.py about the point the first records.
+        """
+        return self._library(kind)[0]
+
+    def evaluator(self, kind: str) -> ca.Function:
+        """``rates`` or ``values`` compiled (no derivatives): for reports, not for integrators."""
+        return self._library(kind)[1]
+
+    def _library(self, kind: str) -> tuple:
+        if kind not in self._pointwise:
+            names = [f"ode_{kind}_{part}" for part in ("value", "first", "jacobian", "hessian")]
+            functions = compiled.library(f"ode_{kind}", names + [f"ode_{kind}_evaluator"],
+                                         lambda: self._pointwise_sx(kind, names)
+                                         + [self._function(kind, DIRECT, f"ode_{kind}_evaluator")])
+            self._pointwise[kind] = (Pointwise(*functions[:4]), functions[4])
+        return self._pointwise[kind]
+
+    def _pointwise_sx(self, kind: str, names: list[str]) -> list[ca.Function]:
+        _, P, inputs, tau = self._symbols
+        state_bar, second = inputs[kind]
+        z = ca.vertcat(state_bar, second, tau)
+        recording = Recording()
+        first = ca.vertcat(*self._expressions(kind, recording)[:2])
+        point = ca.SX.sym("point", recording.point().numel())
+        expanded = Expanded(point)
+        e = ca.vertcat(*self._expressions(kind, expanded)[:2])
+        expanded.check_complete()
+        nu = ca.SX.sym("nu", e.numel())
+        return [ca.Function(names[0], [z, P], [ca.vertcat(*self._expressions(kind, DIRECT)[:2])]),
+                ca.Function(names[1], [z, P], [first, recording.point()]),
+                ca.Function(names[2], [z, P, point], [ca.jacobian(e, z)]),
+                ca.Function(names[3], [z, P, point, nu], [ca.hessian(ca.dot(nu, e), z)[0]])]
+
+    def evaluation(self, kind: str, name: str, state, second, tau, P) -> tuple:
+        """(Evaluation, dy, dx_dt): the ODE at the columns of (state, second, tau) as composite_nlp sees it."""
+        ev = Evaluation(self.pointwise(kind), ca.vertcat(state, second, tau), P, name)
+        n_y = int(state.shape[0])
+        return ev, ev.outputs[:n_y, :], ev.outputs[n_y:, :]
 
 
 _ODE: TakeoffOde | None = None
@@ -110,6 +181,7 @@ class Discretisation:
     final_state: ca.MX  # physical augmented state at t_f (10)
     final_rate: ca.MX  # physical d/dt of the 7 states at t_f
     final_time_s: ca.MX
+    evaluations: list  # composite_nlp.Evaluation: the ODE at points, standing in the expressions above
 
 
 class RadauTranscription:
@@ -122,7 +194,6 @@ class RadauTranscription:
         self.C, _, _ = ca.collocation_coeff(list(self.points))
 
     def build(self, initial_bar: ca.MX, P: ca.MX) -> Discretisation:
-        f = takeoff_ode().rates
         n, d = self.intervals, self.degree
         tau_f = ca.MX.sym("tau_f")
         Y = ca.MX.sym("Y", AUGMENTED, n * d)  # collocation points; the last of each interval is its end
@@ -130,7 +201,8 @@ class RadauTranscription:
         h = tau_f / n
         taus = ca.horzcat(*[(k + self.points[j]) * h for k in range(n) for j in range(d)])
         V_points = ca.horzcat(*[V[:, k] for k in range(n) for _ in range(d)])
-        dY, dX_dt, _ = f.map(n * d)(Y, V_points, taus, ca.repmat(P, 1, n * d))
+        ode_at_points, dY, dX_dt = takeoff_ode().evaluation("rates", "ode_at_collocation_points", Y, V_points,
+                                                            taus, P)
         equalities = []
         for k in range(n):
             start = initial_bar if k == 0 else Y[:, k * d - 1]
@@ -139,7 +211,8 @@ class RadauTranscription:
                 slope = sum(float(self.C[j, r]) * block[j] for j in range(d + 1))
                 equalities.append(slope - h * dY[:, k * d + r])
         return Discretisation([(Y, "state"), (V, "rate"), (tau_f, "time")], ca.vertcat(*equalities),
-                              ca.MX(0, 1), Y[:, -1] * SCALE, dX_dt[:, -1], tau_f * SECONDS_PER_TAU)
+                              ca.MX(0, 1), Y[:, -1] * SCALE, dX_dt[:, -1], tau_f * SECONDS_PER_TAU,
+                              [ode_at_points])
 
     def guess(self, profile, tau_f: float) -> list:
         """Values of every block from ``profile(fractions of t_f) -> scaled augmented states (10, n)``."""
@@ -171,7 +244,7 @@ class PaperTranscription:
         self.intervals = intervals
 
     def build(self, initial_bar: ca.MX, P: ca.MX) -> Discretisation:
-        f = takeoff_ode().values
+        ode = takeoff_ode()
         n = self.intervals
         tau_f = ca.MX.sym("tau_f")
         X = ca.MX.sym("X", N_STATES, n)  # nodes 1..n
@@ -180,14 +253,14 @@ class PaperTranscription:
         nodes = ca.horzcat(initial_bar[:N_STATES], X)
         mids = 0.5 * (nodes[:, :-1] + nodes[:, 1:])
         taus = ca.horzcat(*[(k + 0.5) * h for k in range(n)])
-        dX, _, _ = f.map(n)(mids, U, taus, ca.repmat(P, 1, n))
+        ode_at_mids, dX, _ = ode.evaluation("values", "ode_at_mid_intervals", mids, U, taus, P)
         equalities = ca.vec(nodes[:, 1:] - nodes[:, :-1] - h * dX)
         previous = ca.horzcat(initial_bar[N_STATES:], U[:, :-1])
         rate_constraints = ca.vec((U - previous) / h)  # rows cycle CTbar, sbar, nacelle
-        _, dx_dt_end, _ = f(X[:, -1], U[:, -1], tau_f, P)
+        ode_at_end, _, dx_dt_end = ode.evaluation("values", "ode_at_final_node", X[:, -1], U[:, -1], tau_f, P)
         final = ca.vertcat(X[:, -1], U[:, -1]) * SCALE
         return Discretisation([(X, "state7"), (U, "control"), (tau_f, "time")], equalities, rate_constraints,
-                              final, dx_dt_end, tau_f * SECONDS_PER_TAU)
+                              final, dx_dt_end, tau_f * SECONDS_PER_TAU, [ode_at_mids, ode_at_end])
 
     def guess(self, profile, tau_f: float) -> list:
         line = profile(np.arange(0, self.intervals + 1) / self.intervals)
