@@ -105,7 +105,7 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p, eval
     area_ss = slipstream_area(u, nacelle, p)
     area_fs = p.wing_area_ft2 - area_ss
     mast_fraction = (ca.pi / 2 - nacelle) / (ca.pi / 2)
-    to_airplane = airplane_weight(mast_fraction, softplus)
+    to_airplane = p.wing_blend_factor * airplane_weight(mast_fraction, softplus)
 
     def wing_coefficients(flow: Flow):
         lift_h, lift_a, drag_h, drag_a = evaluation.curves(

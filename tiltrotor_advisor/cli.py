@@ -11,6 +11,7 @@ import math
 import os
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from .parameters import ParameterError, Parameters
@@ -196,6 +197,37 @@ def summary_line(result: dict) -> str:
             f"{result['max_resimulation_error_ft']:.2g} ft")
 
 
+def cmd_study(args) -> int:
+    from .studies import STUDY_NAMES, cases, run_case
+    from .study_report import write_study_outputs
+    from .sweep import run_sweep
+    if args.name != "all" and args.name not in STUDY_NAMES:
+        raise BadInput(f"study {args.name!r} is not one of {', '.join(STUDY_NAMES)}, all")
+    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
+    if jobs < 1:
+        raise BadInput(f"--jobs {jobs} is outside the valid range 1 or more")
+    out = _output_dir(args.out)
+
+    def describe(record):
+        parts = [f"{p.upper()} " + (f"{record[p]['runway_ft']:,.0f} ft" if record[p]["status"] == "optimal"
+                                     else record[p]["status"]) for p in ("cto", "rto")]
+        return f"{record['study']} {record['label']}: " + ", ".join(parts) + f" ({record['wall_time_s']:.1f} s)"
+
+    started = time.perf_counter()
+    from .transcription import takeoff_ode
+    for kind in ("rates", "values"):  # compile once here, before the workers would each do it
+        takeoff_ode().pointwise(kind)
+    records = run_sweep(cases(args.name), run_case, out, jobs=jobs, scheduler=args.scheduler, describe=describe,
+                        cost=lambda case: case.nodes * (3 if case.transcription == "radau" else 1))
+    command = "tiltrotor study " + args.name + (f" --jobs {args.jobs}" if args.jobs else "")
+    written = write_study_outputs(records, out, command)
+    solves = [records[i][p] for i in range(len(records)) for p in ("cto", "rto")]
+    optimal = sum(1 for s in solves if s["status"] == "optimal")
+    print(f"{optimal} of {len(solves)} solves optimal in {time.perf_counter() - started:.1f} s; wrote "
+          f"{out / 'report.md'} and {len(written) - 1} study files")
+    return 0 if optimal == len(solves) else EXIT_NO_SOLUTION
+
+
 def cmd_fit_figures(args) -> int:
     from .figures import fit_figures
     for path in fit_figures(_output_dir(args.out)):
@@ -245,6 +277,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", metavar="DIR", help="also write DIR/<problem>.json and a figure")
     p.set_defaults(func=cmd_solve)
+
+    p = sub.add_parser("study", help="the parameter studies of STUDIES.md (and a sensitivity), in parallel")
+    p.add_argument("name", help="a study name (governor, weight, liftoff_speed, failure_height, climb_angle, "
+                                "acceleration, pilot_delay, uncertainty, rate_limits, mesh, sensitivity) or all")
+    p.add_argument("--jobs", type=int, metavar="N", help="local worker processes (default: the cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask distributed scheduler instead")
+    p.add_argument("--out", default="out/studies", metavar="DIR")
+    p.set_defaults(func=cmd_study)
 
     p = sub.add_parser("fit-figures", help="plot every aerodynamic fit over its table points")
     p.add_argument("--out", default="docs/figures", metavar="DIR")

@@ -146,3 +146,27 @@ def takeoff_figure(result: dict, path: str | Path) -> Path:
     fig.suptitle(f"{result['case'].upper()} ({status}): runway {runway}, {result['inputs']['weight_lb']:,.0f} lb, "
                  f"governor {result['inputs']['governor']}", fontsize=11)
     return _save(fig, Path(path))
+
+
+def study_figure(name: str, records: list[dict], path: str | Path) -> Path:
+    """Every case of one study overlaid: flight paths and rotor speed of the CTO and the RTO (Figs. 5-10)."""
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7))
+    for column, problem in enumerate(("cto", "rto")):
+        for index, record in enumerate(records):
+            part = record.get(problem, {})
+            tr = part.get("trajectory")
+            if not tr or part.get("status") != "optimal":
+                continue
+            label = f"{record['label']}: {part['runway_ft']:,.0f} ft"
+            axes[0, column].plot(tr["x_ft"], tr["h_ft"], color=f"C{index % 10}", label=label)
+            omega0 = record["case"]["parameters"].get("rotor_speed_rad_s", 61.68)
+            axes[1, column].plot(tr["time_s"], np.array(tr["omega_rad_s"]) / omega0, color=f"C{index % 10}")
+        axes[0, column].set(xlabel="distance from brake release, ft", ylabel="height, ft",
+                            title=f"{problem.upper()} flight paths")
+        axes[1, column].set(xlabel="time after the pilot delay, s", ylabel="rotor speed / Omega0",
+                            title=f"{problem.upper()} rotor speed")
+        axes[0, column].legend(fontsize=7)
+    for ax in axes.flat:
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"study {name}", fontsize=11)
+    return _save(fig, Path(path))

@@ -111,6 +111,9 @@ class Parameters:
                                  "0 = the paper's A1-A3", "", "scale on the tail drag")
     downwash_factor: float = _p(1.0, "-", 0.0, 1.0, "choice (docs/model.md): 1 = GTRS Tables 4-V downwash, "
                                 "0 = the paper's A1-A3", "", "scale on the wing downwash at the tail")
+    wing_blend_factor: float = _p(1.0, "-", 0.0, 1.0, "choice (docs/model.md): 1 = airplane-table share linear "
+                                  "in mast angle as the GTRS interpolates, 0 = helicopter table at every nacelle "
+                                  "angle", "", "scale on the airplane-mode share of the wing tables")
     slipstream_area_efficiency: float = _p(0.9, "-", 0.0, 1.0, "paper App. B", "eta_ss",
                                            "S_ss,max = 2 eta_ss R c_w")
     slipstream_velocity_factor: float = _p(1.5, "-", 1.0, 2.0, "paper App. B", "eta_i",
