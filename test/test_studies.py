@@ -77,6 +77,7 @@ def test_the_sweep_runs_on_a_dask_cluster(tmp_path):
 @pytest.mark.parametrize("argv, message", [
     (["study", "nonsense"], "is not one of governor"),
     (["study", "weight", "--jobs", "0"], "--jobs 0 is outside the valid range"),
+    (["study", "governor", "--governor", "on"], "varies the governor itself"),
 ])
 def test_study_bad_input_is_refused_before_any_solve(argv, message, capsys, tmp_path):
     assert main(argv + ["--out", str(tmp_path)]) == 2

@@ -198,11 +198,13 @@ def summary_line(result: dict) -> str:
 
 
 def cmd_study(args) -> int:
-    from .studies import STUDY_NAMES, cases, run_case
+    from .studies import cases, run_case
     from .study_report import write_study_outputs
     from .sweep import run_sweep
-    if args.name != "all" and args.name not in STUDY_NAMES:
-        raise BadInput(f"study {args.name!r} is not one of {', '.join(STUDY_NAMES)}, all")
+    try:
+        selected = cases(args.name, args.governor)
+    except KeyError as error:
+        raise BadInput(error.args[0]) from None
     jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
     if jobs < 1:
         raise BadInput(f"--jobs {jobs} is outside the valid range 1 or more")
@@ -217,9 +219,10 @@ def cmd_study(args) -> int:
     from .transcription import takeoff_ode
     for kind in ("rates", "values"):  # compile once here, before the workers would each do it
         takeoff_ode().pointwise(kind)
-    records = run_sweep(cases(args.name), run_case, out, jobs=jobs, scheduler=args.scheduler, describe=describe,
+    records = run_sweep(selected, run_case, out, jobs=jobs, scheduler=args.scheduler, describe=describe,
                         cost=lambda case: case.nodes * (3 if case.transcription == "radau" else 1))
-    command = "tiltrotor study " + args.name + (f" --jobs {args.jobs}" if args.jobs else "")
+    command = ("tiltrotor study " + args.name + (f" --jobs {args.jobs}" if args.jobs else "")
+               + (f" --governor {args.governor}" if args.governor else ""))
     written = write_study_outputs(records, out, command)
     solves = [records[i][p] for i in range(len(records)) for p in ("cto", "rto")]
     optimal = sum(1 for s in solves if s["status"] == "optimal")
@@ -283,6 +286,8 @@ def build_parser() -> argparse.ArgumentParser:
                                 "acceleration, pilot_delay, uncertainty, rate_limits, mesh, sensitivity) or all")
     p.add_argument("--jobs", type=int, metavar="N", help="local worker processes (default: the cores)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask distributed scheduler instead")
+    p.add_argument("--governor", choices=["on", "off"], help="rotor governor after the delay in every case "
+                                                             "(default: as each study says: off but in 'governor')")
     p.add_argument("--out", default="out/studies", metavar="DIR")
     p.set_defaults(func=cmd_study)
 

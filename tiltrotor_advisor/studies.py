@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 import re
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 from .parameters import Parameters
 from .takeoff import TakeoffProcedure
@@ -41,7 +41,8 @@ class Case:
     @property
     def key(self) -> str:
         label = self.label.replace("+", " plus ").replace("-", " minus ").replace("%", " pct").replace("/", " by ")
-        return f"{self.study}__{re.sub(r'[^A-Za-z0-9.]+', '_', label).strip('_')}"
+        suffix = "__governor_on" if self.governor == "on" and self.study != "governor" else ""
+        return f"{self.study}__{re.sub(r'[^A-Za-z0-9.]+', '_', label).strip('_')}{suffix}"
 
     @property
     def paper_ft(self) -> dict | None:
@@ -104,13 +105,19 @@ STUDY_NAMES = tuple(STUDIES)
 assert all(len({c.key for c in study}) == len(study) for study in STUDIES.values()), "case keys must differ"
 
 
-def cases(name: str) -> list[Case]:
-    """The cases of one study, or of all of them for "all"."""
+def cases(name: str, governor: str | None = None) -> list[Case]:
+    """The cases of one study, or of all of them for "all"; ``governor`` overrides every case's setting."""
+    if name == "governor" and governor is not None:
+        raise KeyError("study 'governor' varies the governor itself: it takes no --governor")
     if name == "all":
-        return [case for study in STUDIES.values() for case in study]
-    if name not in STUDIES:
+        chosen = [case for study in STUDIES.values() for case in study]
+    elif name in STUDIES:
+        chosen = list(STUDIES[name])
+    else:
         raise KeyError(f"study {name!r} is not one of {', '.join(STUDY_NAMES)}, all")
-    return list(STUDIES[name])
+    if governor is not None:  # the governor study itself is then moot
+        chosen = [replace(c, governor=governor) for c in chosen if c.study != "governor"]
+    return chosen
 
 
 TRAJECTORY_KEYS = ("time_s", "x_ft", "h_ft", "airspeed_kn", "omega_rad_s", "theta_deg", "nacelle_deg",
