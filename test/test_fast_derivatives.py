@@ -155,3 +155,12 @@ def test_without_a_compiler_the_virtual_machine_is_used_and_said(tmp_path, monke
     assert f.class_name() == "SXFunction"
     assert "compiling square_test failed" in capsys.readouterr().err
     assert not list(tmp_path.glob("*.so"))
+
+
+def test_a_damaged_cached_library_is_rebuilt(tmp_path, monkeypatch, capsys):
+    damaged = tmp_path / f"square_test_{compiled.source_key()}.so"
+    damaged.write_bytes(b"not a shared library")  # never loaded by this process before
+    (g,), built = _square_library(tmp_path, monkeypatch)
+    assert built == [True] and g.class_name() == "External"
+    assert np.allclose(np.array(g([2.0, 3.0])).ravel(), [4.0, 9.0])
+    assert "does not load" in capsys.readouterr().err

@@ -71,15 +71,20 @@ def library(name: str, names: list[str], build: Callable[[], list[ca.Function]])
     if not compiling_enabled():
         return build()
     path = cache_dir() / f"{name}_{source_key()}.so"
-    if not path.exists():
-        functions = build()
+    if path.exists():
         try:
-            _compile(functions, path)
-        except (OSError, subprocess.SubprocessError) as error:
-            print(f"tiltrotor_advisor: compiling {name} failed ({error}); using CasADi's virtual machine",
-                  file=sys.stderr)
-            return functions
-    return [ca.external(n, str(path)) for n in names]
+            return [ca.external(n, str(path)) for n in names]
+        except RuntimeError as error:  # unreadable (another machine's, damaged): build it again
+            print(f"tiltrotor_advisor: cached {path.name} does not load ({str(error).splitlines()[0]}); "
+                  "rebuilding it", file=sys.stderr)
+    functions = build()
+    try:
+        _compile(functions, path)
+        return [ca.external(n, str(path)) for n in names]
+    except (OSError, subprocess.SubprocessError, RuntimeError) as error:
+        print(f"tiltrotor_advisor: compiling {name} failed ({error}); using CasADi's virtual machine",
+              file=sys.stderr)
+        return functions
 
 
 def _compile(functions: list[ca.Function], path: Path) -> None:
