@@ -231,6 +231,53 @@ def cmd_study(args) -> int:
     return 0 if optimal == len(solves) else EXIT_NO_SOLUTION
 
 
+def cmd_tdp(args) -> int:
+    from .decision_point import takeoff_decision
+    params = _parameters(args)
+    if args.runway_available is not None and not (math.isfinite(args.runway_available)
+                                                  and args.runway_available > 0):
+        raise BadInput(f"--runway-available {args.runway_available:g} ft is outside the valid range: "
+                       "more than 0 ft")
+    out = _output_dir(args.out) if args.out else None
+    result = takeoff_decision(params, args.runway_available, governor=args.governor, check=args.check)
+    if out is not None:
+        from .figures import decision_figure
+        write_atomically(out / "tdp.json", to_json(result))
+        decision_figure(result, out / "tdp.png")
+    if args.json:
+        print(to_json(result))
+    else:
+        print(decision_summary(result))
+        if out is not None:
+            print(f"wrote {out / 'tdp.json'} and {out / 'tdp.png'}")
+    return 0 if result["field_length_required_ft"] is not None else EXIT_NO_SOLUTION
+
+
+def decision_summary(result: dict) -> str:
+    lines = [f"takeoff decision, {result['weight_lb']:,.0f} lb, governor {result['governor']}: "
+             f"{len(result['curve'])} failure points, {result['solves']} solves, {result['wall_time_s']:.1f} s"]
+    for e in result["curve"]:
+        def text(problem):
+            return (f"{e[problem + '_runway_ft']:7,.0f} ft" if e[problem + "_status"] == "optimal"
+                    else f"{e[problem + '_status']:>10}")
+        lines.append(f"  {e['phase']:6} {e['failure_distance_ft']:6.0f} ft {e['height_ft']:5.1f} ft high "
+                     f"{e['speed_kn']:5.1f} kn: CTO {text('cto')}  RTO {text('rto')}")
+    tdp = result["tdp"]
+    if tdp is None:
+        lines.append("no takeoff decision point: no failure point allows either a CTO or an RTO")
+        return "\n".join(lines)
+    lines.append(f"TDP: {tdp['distance_ft']:,.0f} ft from brake release, {tdp['height_ft']:.1f} ft high, "
+                 f"{tdp['speed_kn']:.1f} kn ({tdp['rule']})")
+    lines.append(f"field length required {result['field_length_required_ft']:,.0f} ft; balanced field length "
+                 + (f"{result['balanced_field_length_ft']:,.0f} ft" if result["balanced_field_length_ft"]
+                    else "none (the CTO and RTO curves do not cross)"))
+    if result["runway_available_ft"] is not None:
+        verdict = "allowed" if result["allowed"] else "NOT allowed"
+        lines.append(f"runway available {result['runway_available_ft']:,.0f} ft: takeoff {verdict}, margin "
+                     f"{result['margin_ft']:+,.0f} ft")
+    return "\n".join(lines)
+
+
 def cmd_fit_figures(args) -> int:
     from .figures import fit_figures
     for path in fit_figures(_output_dir(args.out)):
@@ -290,6 +337,15 @@ def build_parser() -> argparse.ArgumentParser:
                                                              "(default: as each study says: off but in 'governor')")
     p.add_argument("--out", default="out/studies", metavar="DIR")
     p.set_defaults(func=cmd_study)
+
+    p = sub.add_parser("tdp", help="takeoff decision point: CTO and RTO runway against the failure point")
+    p.add_argument("--runway-available", type=float, metavar="FT", help="say whether the takeoff is allowed")
+    p.add_argument("--governor", choices=["on", "off"], default="off", help="rotor governor after the delay")
+    p.add_argument("--check", action="store_true", help="re-fly every solution with CVODES (slower)")
+    _add_model_options(p)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--out", metavar="DIR", help="also write DIR/tdp.json and DIR/tdp.png")
+    p.set_defaults(func=cmd_tdp)
 
     p = sub.add_parser("fit-figures", help="plot every aerodynamic fit over its table points")
     p.add_argument("--out", default="docs/figures", metavar="DIR")

@@ -170,3 +170,39 @@ def study_figure(name: str, records: list[dict], path: str | Path) -> Path:
         ax.grid(alpha=0.3)
     fig.suptitle(f"study {name}", fontsize=11)
     return _save(fig, Path(path))
+
+
+def decision_figure(result: dict, path: str | Path) -> Path:
+    """CTO and RTO runway against the failure point, with the TDP, field lengths and runway available."""
+    curve = result["curve"]
+    x = np.array([e["failure_distance_ft"] for e in curve])
+    fig, ax = plt.subplots(figsize=(9, 5.5))
+    for problem, style in (("cto", "C0o-"), ("rto", "C3s-")):
+        y = np.array([e[f"{problem}_runway_ft"] if e[f"{problem}_status"] == "optimal" else np.nan for e in curve])
+        ax.plot(x, y, style, ms=4, label=f"{problem.upper()} runway required")
+        bad = [e["failure_distance_ft"] for e in curve if e[f"{problem}_status"] != "optimal"]
+        if bad:
+            ax.plot(bad, np.full(len(bad), np.nanmin(y) if np.isfinite(np.nanmin(y)) else 0.0), "kx",
+                    label=f"{problem.upper()} not possible")
+    liftoff = [e["failure_distance_ft"] for e in curve if e["phase"] == "climb"]
+    if liftoff:
+        ax.axvline(liftoff[0], color="0.6", lw=0.8)
+        ax.text(liftoff[0], ax.get_ylim()[1], " lift-off", va="top", fontsize=8, color="0.4")
+    if result.get("field_length_required_ft"):
+        ax.axhline(result["field_length_required_ft"], color="k", ls="--", lw=1,
+                   label=f"field length required {result['field_length_required_ft']:,.0f} ft")
+    if result.get("balanced_field_length_ft"):
+        ax.axhline(result["balanced_field_length_ft"], color="C2", ls=":", lw=1,
+                   label=f"balanced field length {result['balanced_field_length_ft']:,.0f} ft")
+    if result.get("runway_available_ft"):
+        ax.axhline(result["runway_available_ft"], color="C1", lw=1.5,
+                   label=f"runway available {result['runway_available_ft']:,.0f} ft")
+    if result.get("tdp"):
+        ax.axvline(result["tdp"]["distance_ft"], color="C4", lw=1.2,
+                   label=f"TDP {result['tdp']['distance_ft']:,.0f} ft, {result['tdp']['speed_kn']:.0f} kn, "
+                         f"{result['tdp']['height_ft']:.0f} ft high")
+    ax.set(xlabel="failure point: distance from brake release, ft", ylabel="runway required, ft",
+           title=f"takeoff decision, {result['weight_lb']:,.0f} lb, governor {result['governor']}")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, Path(path))

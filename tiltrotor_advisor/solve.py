@@ -67,18 +67,22 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
 
 def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, governor: str = "off",
                rate_limit_scale: float = 1.0, nodes: int = 21, transcription: str = "radau", warm=None,
-               initial: InitialCondition | None = None, with_warm: bool = False):
+               initial: InitialCondition | None = None, with_warm: bool = False, check: bool = True,
+               starts: str = "all"):
     """Solve one CTO or RTO case and return the report (a JSON-ready dict); optionally the warm start too.
 
     With ``warm`` (a neighbouring solution) only that start is used, as sweeps
-    and on-line re-planning do; without it, two starts (see _solve_multistart).
+    and on-line re-planning do; without it, two starts (see _solve_multistart),
+    or with ``starts="profile"`` the profile guess alone.  ``check`` re-flies the
+    answer (resimulation.py).
     """
     initial = initial or initial_condition(procedure, params)
     opt = optimizer(problem, transcription, nodes - 1)
     started = time.perf_counter()
-    if warm is not None:
-        solution, warm_next = opt.solve(initial, params, governor, rate_limit_scale, warm=warm)
-        start, attempts = "warm start", [("warm start", solution, warm_next)]
+    if warm is not None or starts == "profile":
+        solution, warm_next = opt.solve(initial, params, governor, rate_limit_scale, warm=warm, check=check)
+        start = "warm start" if warm is not None else "profile guess"
+        attempts = [(start, solution, warm_next)]
     else:
         (start, solution, warm_next), attempts = _solve_multistart(opt, problem, procedure, params, governor,
                                                                    rate_limit_scale, nodes, transcription,
