@@ -173,17 +173,22 @@ def cmd_solve(args) -> int:
                             transcription=args.transcription)
     except TrimError as error:
         raise BadInput(str(error)) from None
+    from .figures import takeoff_figure
+    _emit(result, out, args.problem, takeoff_figure, summary_line, args.json)
+    return 0 if result["status"] == "optimal" else EXIT_NO_SOLUTION
+
+
+def _emit(result: dict, out: Path | None, stem: str, figure, summary, as_json: bool) -> None:
+    """DIR/<stem>.json and DIR/<stem>.png when there is a DIR; the JSON or the summary on stdout."""
     if out is not None:
-        from .figures import takeoff_figure
-        write_atomically(out / f"{args.problem}.json", to_json(result))
-        takeoff_figure(result, out / f"{args.problem}.png")
-    if args.json:
+        write_atomically(out / f"{stem}.json", to_json(result))
+        figure(result, out / f"{stem}.png")
+    if as_json:
         print(to_json(result))
     else:
-        print(summary_line(result))
+        print(summary(result))
         if out is not None:
-            print(f"wrote {out / (args.problem + '.json')} and {out / (args.problem + '.png')}")
-    return 0 if result["status"] == "optimal" else EXIT_NO_SOLUTION
+            print(f"wrote {out / (stem + '.json')} and {out / (stem + '.png')}")
 
 
 def summary_line(result: dict) -> str:
@@ -240,16 +245,8 @@ def cmd_tdp(args) -> int:
                        "more than 0 ft")
     out = _output_dir(args.out) if args.out else None
     result = takeoff_decision(params, args.runway_available, governor=args.governor, check=args.check)
-    if out is not None:
-        from .figures import decision_figure
-        write_atomically(out / "tdp.json", to_json(result))
-        decision_figure(result, out / "tdp.png")
-    if args.json:
-        print(to_json(result))
-    else:
-        print(decision_summary(result))
-        if out is not None:
-            print(f"wrote {out / 'tdp.json'} and {out / 'tdp.png'}")
+    from .figures import decision_figure
+    _emit(result, out, "tdp", decision_figure, decision_summary, args.json)
     return 0 if result["field_length_required_ft"] is not None else EXIT_NO_SOLUTION
 
 

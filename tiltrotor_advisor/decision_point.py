@@ -112,8 +112,15 @@ def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProc
             entries[i][problem], warm[problem] = _solve(problem, cases[i], params, governor, warm[problem], check)
         if cto_warm is None:
             cto_warm = warm["cto"]
+    impossible_below = None
     for i in reversed(ground):  # from lift-off speed downwards
-        cto, cto_warm = _solve("cto", cases[i], params, governor, cto_warm, check)
+        if impossible_below is not None:  # lifting off slower with less speed and the same power: no better
+            cto = {"status": "infeasible", "runway_ft": None, "iterations": 0,
+                   "reason": f"not possible at {impossible_below:g} kn already"}
+        else:
+            cto, cto_warm = _solve("cto", cases[i], params, governor, cto_warm, check)
+            if cto["status"] == "infeasible":
+                impossible_below = cases[i].speed_kn
         rto = {"status": "optimal", "runway_ft": ground_rto_runway_ft(cases[i], procedure, params),
                "iterations": 0, "max_resimulation_error_ft": None, "model": "delay at a, then braking at 0.2 g"}
         entries[i] = {"cto": cto, "rto": rto}
