@@ -15,6 +15,7 @@ setup(
         ("share/" + package_name + "/data/xv15", glob("tiltrotor_advisor/data/xv15/*")),
     ],
     install_requires=["setuptools", "numpy", "scipy", "casadi>=3.6", "pyyaml", "matplotlib", "mcap"],
+    extras_require={"dask": ["dask[distributed]"]},  # tiltrotor study --scheduler
     zip_safe=False,
     maintainer="tiltrotor_advisor developers",
     maintainer_email="tiltrotor-advisor@example.invalid",
