@@ -35,6 +35,7 @@ SCREEN_HEIGHT_FT = 35.0  # the end of the takeoff, as eq. (35)
 TIE_FT = 0.5  # field lengths this close count as equal when choosing the TDP
 DEFAULT_GROUND_SPEEDS_KN = (20.0, 24.0, 28.0, 31.0, 34.0, 36.0, 38.0, 39.0)
 DEFAULT_HEIGHTS_FT = tuple(np.arange(0.0, 40.1, 2.5))
+_CHAIN_STARTS: dict = {}  # (problem, governor) -> warm start of the last analysis' first climb point
 
 
 @dataclass
@@ -104,7 +105,8 @@ def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProc
     entries = [None] * len(cases)
     climb = [i for i, c in enumerate(cases) if c.phase == "climb"]
     ground = [i for i, c in enumerate(cases) if c.phase == "ground"]
-    warm = {"cto": None, "rto": None}
+    # each chain starts from the previous analysis' first point (a neighbour in weight or ambient), if any
+    warm = {problem: _CHAIN_STARTS.get((problem, governor)) for problem in ("cto", "rto")}
     cto_warm = None  # the ground chain starts from the CTO at lift-off
     for i in climb:  # from lift-off upwards
         entries[i] = {"cto": None, "rto": None}
@@ -112,6 +114,9 @@ def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProc
             entries[i][problem], warm[problem] = _solve(problem, cases[i], params, governor, warm[problem], check)
         if cto_warm is None:
             cto_warm = warm["cto"]
+            for problem in ("cto", "rto"):
+                if entries[i][problem]["status"] == "optimal":
+                    _CHAIN_STARTS[(problem, governor)] = warm[problem]
     impossible_below = None
     for i in reversed(ground):  # from lift-off speed downwards
         if impossible_below is not None:  # lifting off slower with less speed and the same power: no better

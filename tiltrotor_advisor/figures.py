@@ -206,3 +206,21 @@ def decision_figure(result: dict, path: str | Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return _save(fig, Path(path))
+
+
+def charts_figure(points: list[dict], limits: list[dict], path: str | Path) -> Path:
+    """Field length required against weight per ambient, and the maximum weight against runway available."""
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5))
+    for index, ambient in enumerate(dict.fromkeys(p["ambient"] for p in points)):
+        rows = [p for p in points if p["ambient"] == ambient and p.get("field_length_required_ft")]
+        left.plot([p["weight_lb"] for p in rows], [p["field_length_required_ft"] for p in rows], "o-",
+                  color=f"C{index}", label=ambient)
+        rows = [m for m in limits if m["ambient"] == ambient and m.get("maximum_weight_lb")]
+        right.plot([m["runway_ft"] for m in rows], [m["maximum_weight_lb"] for m in rows], "s-", color=f"C{index}",
+                   label=ambient)
+    left.set(xlabel="gross weight, lb", ylabel="field length required, ft", title="field length required")
+    right.set(xlabel="runway available, ft", ylabel="maximum gross weight, lb", title="maximum gross weight")
+    for ax in (left, right):
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return _save(fig, Path(path))

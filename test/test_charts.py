@@ -1,0 +1,72 @@
+"""Flight-manual charts: the standard atmosphere, the maximum-weight root, `tiltrotor charts` end to end."""
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from tiltrotor_advisor.atmosphere import at_ambient, density_ratio
+from tiltrotor_advisor.charts import MaxWeightQuery, maximum_weight
+from tiltrotor_advisor.cli import main
+from tiltrotor_advisor.parameters import ParameterError, Parameters
+
+ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+
+
+def test_standard_atmosphere_density_ratio():
+    assert density_ratio(0.0) == pytest.approx(1.0)
+    assert density_ratio(5000.0) == pytest.approx(0.8617, abs=2e-4)  # ICAO table
+    assert density_ratio(10000.0) == pytest.approx(0.7385, abs=2e-4)
+    assert density_ratio(0.0, 35.0) == pytest.approx(288.15 / 308.15)
+    hot = at_ambient(Parameters(), 0.0, 35.0)
+    sigma = 288.15 / 308.15
+    assert hot.p_oei_hp == pytest.approx(1250.0 * sigma) and hot.air_density == pytest.approx(0.0023769 * sigma)
+    with pytest.raises(ParameterError, match="20000 ft is outside the valid range -1000 to 15000 ft"):
+        density_ratio(20000.0)
+
+
+def _query(runway, known=()):
+    return MaxWeightQuery(runway, 0.0, None, tuple(known))
+
+
+def test_maximum_weight_is_the_root_of_field_length_minus_runway():
+    line = lambda w: 700.0 + (w - 14000.0) * 0.1  # noqa: E731
+    result = maximum_weight(_query(750.0, [(14000.0, 700.0)]), line)
+    assert result["status"] == "solved" and result["maximum_weight_lb"] == pytest.approx(14500.0, abs=25.0)
+    assert maximum_weight(_query(200.0), line)["maximum_weight_lb"] is None  # not even 10,000 lb fits
+    assert maximum_weight(_query(2000.0), line)["maximum_weight_lb"] == 16000.0  # the weight limit fits
+    impossible_above = lambda w: None if w > 15000.0 else line(w)  # noqa: E731
+    result = maximum_weight(_query(900.0), impossible_above)
+    assert result["maximum_weight_lb"] <= 15000.0 + 25.0
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["charts", "--weights", "9000"], "--weights 9000 lb is outside the valid range"),
+    (["charts", "--runways", "0"], "--runways 0 ft is outside the valid range"),
+    (["charts", "--ambient", "20000:isa"], "20000 ft is outside the valid range"),
+    (["charts", "--ambient", "high"], "give PRESSURE_ALTITUDE_FT:TEMPERATURE_C"),
+])
+def test_charts_bad_input_is_refused_before_any_solve(argv, message, capsys, tmp_path):
+    assert main(argv + ["--out", str(tmp_path)]) == 2
+    assert message in capsys.readouterr().err
+    assert not list(tmp_path.iterdir())
+
+
+def test_charts_command_solves_a_point_and_a_maximum_weight(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "charts", "--weights", "14000",
+                           "--ambient", "0:isa", "--runways", "800", "--jobs", "1", "--out", str(tmp_path)],
+                          capture_output=True, text=True, env=ENV, timeout=1200)
+    assert done.returncode == 0, done.stderr
+    data = json.loads((tmp_path / "charts.json").read_text())
+    point, limit = data["points"][0], data["maximum_weight"][0]
+    assert point["status"] == "solved" and point["field_length_required_ft"] < 800.0
+    assert limit["status"] == "solved" and 14000.0 < limit["maximum_weight_lb"] < 16000.0
+    # the maximum weight's field length fits the runway, 25 lb more does not (to the tolerance of the search)
+    evaluations = {float(w): v for w, v in limit["evaluations"].items()}
+    fitting = [w for w, v in evaluations.items() if v is not None and v <= 800.0]
+    failing = [w for w, v in evaluations.items() if v is None or v > 800.0]
+    assert max(fitting) <= limit["maximum_weight_lb"] + 25.0 and min(failing) >= limit["maximum_weight_lb"] - 25.0
+    assert "| 800 |" in (tmp_path / "charts.md").read_text()
+    assert (tmp_path / "charts.png").stat().st_size > 10_000
