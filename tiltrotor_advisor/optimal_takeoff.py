@@ -242,6 +242,18 @@ class TakeoffOptimizer:
         blocks = self.transcription.guess(profile, t_f / SECONDS_PER_TAU)
         return np.concatenate([np.asarray(b).ravel(order="F") for b in blocks])
 
+    def guess_from(self, other: "TakeoffOptimizer", w_other: np.ndarray, initial_bar: np.ndarray) -> np.ndarray:
+        """This NLP's variables from ``other``'s solution ``w_other`` (any mesh, any transcription), by
+        interpolating its states and controls in the fraction of t_f."""
+        fractions, y_bar = other.transcription.trajectory_bar(initial_bar, other.unpack(w_other))
+        tau_f = float(np.ravel(other.unpack(w_other)[-1])[0])
+
+        def profile(s):
+            return np.array([np.interp(s, fractions, row) for row in y_bar])
+
+        blocks = self.transcription.guess(profile, tau_f)
+        return np.concatenate([np.asarray(b).ravel(order="F") for b in blocks])
+
     def unpack(self, w: np.ndarray) -> list:
         values, offset = [], 0
         for symbol, _ in self.blocks:
@@ -264,16 +276,20 @@ class TakeoffOptimizer:
         return inputs
 
     def solve(self, initial: InitialCondition, params: Parameters, governor: str = "off",
-              rate_limit_scale: float = 1.0, warm: dict | None = None, check: bool = True
-              ) -> tuple[Solution, dict]:
-        """Solve from ``initial``; ``warm`` is the second value of an earlier solve (primal and dual).
+              rate_limit_scale: float = 1.0, warm: dict | None = None, check: bool = True,
+              guess: np.ndarray | None = None) -> tuple[Solution, dict]:
+        """Solve from ``initial``; ``warm`` is the second value of an earlier solve (primal and dual),
+        ``guess`` a primal starting point (e.g. ``guess_from`` another mesh) instead of the profile guess.
 
         With ``check`` the optimal controls are re-flown by an adaptive integrator (resimulation.py).
         """
         if governor not in GOVERNOR_BOUNDS:
             raise ValueError(f"governor {governor!r} is not one of {', '.join(GOVERNOR_BOUNDS)}")
-        arguments = self.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=warm is None)
+        arguments = self.nlp_inputs(initial, params, governor, rate_limit_scale,
+                                    with_guess=warm is None and guess is None)
         parameters = arguments["p"]
+        if guess is not None and warm is None:
+            arguments["x0"] = np.clip(guess, arguments["lbx"], arguments["ubx"])
         if warm is not None:
             arguments.update(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
         solver = self.solver if warm is None else self.warm_solver

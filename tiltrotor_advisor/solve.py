@@ -9,11 +9,13 @@ from functools import lru_cache
 
 from .dynamics import STATE_NAMES
 from .optimal_takeoff import optimizer
+from .transcription import AUGMENTED
 from .parameters import Parameters
 from .takeoff import InitialCondition, TakeoffProcedure, initial_condition
 
 
 CONTINUATION_STEPS = (0.5, 1.0)
+DEFAULT_NODES = 21
 
 
 def blend(start, target, fraction: float):
@@ -35,15 +37,25 @@ def _reference(problem: str, governor: str, nodes: int, transcription: str):
 
 
 def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scale, nodes, transcription, initial):
-    """Two starts: the profile guess, and a continuation from the nominal case; the shorter optimum wins.
+    """Starts: the profile guess (on other than the default mesh: the default mesh's solution interpolated,
+    the profile guess only if that fails) and a continuation from the nominal case; the shorter optimum wins.
 
     The RTO has several local optima (a flare that bleeds the speed, or a
     dive that lands fast and brakes long); starting from the profile alone
     can end in the worse one.
     """
     attempts = []
-    solution, warm = opt.solve(initial, params, governor, rate_limit_scale)
-    attempts.append(("profile guess", solution, warm))
+    if nodes != DEFAULT_NODES:  # the same case on the default mesh, interpolated onto this one
+        coarse = optimizer(problem, transcription, DEFAULT_NODES - 1)
+        coarse_solution, coarse_warm = coarse.solve(initial, params, governor, rate_limit_scale, check=False)
+        if coarse_solution.status == "optimal":
+            initial_bar = coarse.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"]
+            guess = opt.guess_from(coarse, coarse_warm["x"], initial_bar[:AUGMENTED])
+            fine, fine_warm = opt.solve(initial, params, governor, rate_limit_scale, guess=guess)
+            attempts.append((f"the {DEFAULT_NODES}-node solution interpolated", fine, fine_warm))
+    if not attempts or attempts[0][1].status != "optimal":  # the profile guess, unless the mesh start worked
+        solution, warm = opt.solve(initial, params, governor, rate_limit_scale)
+        attempts.append(("profile guess", solution, warm))
     is_nominal = procedure == TakeoffProcedure() and params == Parameters() and rate_limit_scale == 1.0
     status, reference_warm = ("nominal", None) if is_nominal else _reference(problem, governor, nodes,
                                                                              transcription)
