@@ -14,7 +14,8 @@ Failure points run along the whole nominal takeoff (MODEL.md section 6):
 
 The decision: reject a failure at or before the TDP, continue after it.
 For a TDP at point k the field length required is the longest of every RTO
-up to k and every CTO after it; the TDP minimises it.  The balanced field
+up to k and every CTO after it, over failures up to the 35 ft screen
+height; the TDP minimises it.  The balanced field
 length is where the CTO and RTO curves cross.
 """
 
@@ -143,10 +144,11 @@ def _needed(entry: dict, problem: str) -> float:
 def decide(curve: list[dict], runway_available_ft: float | None = None) -> dict:
     """TDP, field length required, balanced field length and, for a runway available, the verdict.
 
-    Only failures below the 35 ft screen height count: above it the takeoff is complete (those
-    points stay in the curve for information).
+    Failures up to the 35 ft screen height count, the one at 35 ft included (the CTO runway grows
+    towards it, so leaving it out would make the answer depend on the spacing of the points); above
+    it the takeoff is complete (those points stay in the curve for information).
     """
-    curve = [e for e in curve if e["height_ft"] < SCREEN_HEIGHT_FT]
+    curve = [e for e in curve if e["height_ft"] <= SCREEN_HEIGHT_FT]
     n = len(curve)
     rto = np.array([_needed(e, "rto") for e in curve])
     cto = np.array([_needed(e, "cto") for e in curve])
