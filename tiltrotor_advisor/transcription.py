@@ -81,10 +81,6 @@ class TakeoffOde:
                   "values": (ca.SX.sym("x", N_STATES), ca.SX.sym("c", N_CONTROLS))}
         return m.parameters, P, inputs, ca.SX.sym("tau")
 
-    @property
-    def problem_parameters(self):
-        return self._symbols[1]
-
     @cached_property
     def rates(self) -> ca.Function:
         return self._function("rates", DIRECT)
