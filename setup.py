@@ -14,7 +14,8 @@ setup(
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/data/xv15", glob("tiltrotor_advisor/data/xv15/*")),
     ],
-    install_requires=["setuptools", "numpy", "scipy", "casadi>=3.6", "pyyaml", "matplotlib", "mcap"],
+    install_requires=["setuptools", "numpy", "scipy", "casadi>=3.6", "pyyaml", "matplotlib", "mcap>=1.6",
+                      "rosbags>=0.11"],
     extras_require={"dask": ["dask[distributed]"]},  # tiltrotor study --scheduler
     zip_safe=False,
     maintainer="tiltrotor_advisor developers",
@@ -24,6 +25,10 @@ setup(
     entry_points={
         "console_scripts": [
             "tiltrotor = tiltrotor_advisor.cli:main",
+            # ROS 2 nodes: `ros2 run tiltrotor_advisor <name>` in a colcon install, the same names on PATH in the venv
+            "simulator_node = tiltrotor_advisor.nodes.simulator:main",
+            "advisor_node = tiltrotor_advisor.nodes.advisor:main",
+            "recorder_node = tiltrotor_advisor.nodes.recorder:main",
         ],
     },
 )

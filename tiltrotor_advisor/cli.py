@@ -330,6 +330,77 @@ def cmd_fit_figures(args) -> int:
     return 0
 
 
+def cmd_analyze(args) -> int:
+    from .bag_analysis import BagError, analysis_figure, analyze, read_bag, summary_text
+    try:
+        recording = read_bag(args.bag)
+    except BagError as error:
+        raise BadInput(str(error)) from None
+    out = _output_dir(args.out) if args.out else None
+    _emit(analyze(recording, _parameters(args)), out, "analysis",
+          lambda result, path: analysis_figure(recording, result, path), summary_text, args.json)
+    return 0
+
+
+def _failure_height(text: str) -> float | None:
+    if text.lower() == "none":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is neither a height in ft nor 'none'") from None
+    if not (math.isfinite(value) and 0.0 <= value <= 100.0):
+        raise argparse.ArgumentTypeError(f"failure height {text} ft is outside its valid range 0 to 100 ft")
+    return value
+
+
+def cmd_demo(args) -> int:
+    from .bag_analysis import BagError, analysis_figure, analyze, read_bag, summary_text
+    from .demo import run_demo
+    params = _parameters(args)
+    weight = params.weight_lb
+    assignments = [f"{name}={value!r}" for (name, value), (_, default) in zip(params, Parameters())
+                   if value != default and name != "weight_lb"]
+    if not (math.isfinite(args.runway_available) and args.runway_available > 0):
+        raise BadInput(f"--runway-available {args.runway_available:g} ft: must be a length above 0 ft")
+    if args.failure_distance is not None and not (math.isfinite(args.failure_distance) and
+                                                  0.0 <= args.failure_distance <= 5000.0):
+        raise BadInput(f"--failure-distance {args.failure_distance:g} ft is outside its valid range 0 to 5000 ft")
+    if not (math.isfinite(args.real_time_factor) and 0.01 <= args.real_time_factor <= 100.0):
+        raise BadInput(f"--real-time-factor {args.real_time_factor:g} is outside its valid range 0.01 to 100")
+    out = _output_dir(args.out)
+    bags = _output_dir(args.bag_folder)
+    try:
+        run = run_demo(args.failure_height, weight, args.runway_available, bags, log_folder=out / "logs",
+                       model_parameters=assignments, failure_distance_ft=args.failure_distance,
+                       real_time_factor=args.real_time_factor,
+                       progress=lambda line: print(line, file=sys.stderr, flush=True))
+    except RuntimeError as error:
+        print(f"tiltrotor demo: {error}", file=sys.stderr)
+        return 1
+    try:
+        recording = read_bag(run["bag"])
+    except BagError as error:
+        print(f"tiltrotor demo: the recorded bag does not read back: {error}", file=sys.stderr)
+        return 1
+    result = {"run": run, **analyze(recording, _parameters(args))}
+    _emit(result, out, "demo", lambda r, path: analysis_figure(recording, r, path),
+          lambda r: summary_text(r) + f"\nbag: {run['bag']}", args.json)
+    return 0
+
+
+def cmd_recover_bag(args) -> int:
+    from .bag_writer import BagError, recover_bag
+    if not Path(args.bag).is_dir():
+        raise BadInput(f"{args.bag}: no such bag folder")
+    try:
+        summary = recover_bag(args.bag)
+    except BagError as error:
+        raise BadInput(str(error)) from None
+    print(f"recovered {summary}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="tiltrotor", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -405,6 +476,35 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("fit-figures", help="plot every aerodynamic fit over its table points")
     p.add_argument("--out", default="docs/figures", metavar="DIR")
     p.set_defaults(func=cmd_fit_figures)
+
+    p = sub.add_parser("demo", help="the whole scenario: simulator, advisor and recorder nodes over ROS 2, an "
+                                    "engine failure, the advisory timeline and the bag")
+    p.add_argument("--failure-height", type=_failure_height, default=10.0, metavar="FT|none",
+                   help="engine failure when the climb reaches this height (default 10 ft; none: no failure)")
+    p.add_argument("--failure-distance", type=float, metavar="FT",
+                   help="instead: engine failure at this distance from brake release (the ground roll too)")
+    p.add_argument("--runway-available", type=float, default=1000.0, metavar="FT")
+    p.add_argument("--real-time-factor", type=float, default=1.0, metavar="F",
+                   help="simulated seconds per wall-clock second (default 1: real time)")
+    p.add_argument("--bag-folder", default="bags", metavar="DIR", help="bags/<name>/ is written here")
+    _add_model_options(p)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--out", default="out/demo", metavar="DIR",
+                   help="node logs, demo.json and demo.png (default out/demo)")
+    p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser("recover-bag", help="make a bag whose recorder was killed complete again (every finished "
+                                           "chunk kept; the original kept as <file>.truncated)")
+    p.add_argument("bag", metavar="BAG", help="the bag folder")
+    p.set_defaults(func=cmd_recover_bag)
+
+    p = sub.add_parser("analyze", help="analyse a recorded run (rosbag2 MCAP): decision, runway, tracking, "
+                                       "constraints, latency")
+    p.add_argument("bag", metavar="BAG", help="the bag folder or its .mcap file")
+    _add_model_options(p)
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--out", metavar="DIR", help="also write DIR/analysis.json and DIR/analysis.png")
+    p.set_defaults(func=cmd_analyze)
     return parser
 
 

@@ -71,9 +71,10 @@ def ground_rto_runway_ft(case: FailureCase, procedure: TakeoffProcedure, params:
     return case.distance_ft + v * t_d + 0.5 * a * t_d ** 2 + v_end ** 2 / (2 * BRAKING_G * GRAVITY_FT_S2)
 
 
-def _solve(problem, case, params, governor, warm, check):
+def _solve(problem, case, params, governor, warm, check, keep=False):
     """(summary, warm start for the next point): from the neighbour's solution; if that fails, from the profile
-    guess; the first point of a chain with both starts of solve.py."""
+    guess; the first point of a chain with both starts of solve.py.  ``keep``: the summary also holds the
+    trajectory and the warm start (for the advisor, which flies and re-plans from them)."""
     from .solve import solve_case
     try:
         initial = initial_condition(case.procedure, params)
@@ -83,24 +84,29 @@ def _solve(problem, case, params, governor, warm, check):
         report, warm_next = solve_case(problem, case.procedure, params, governor, warm=warm, initial=initial,
                                        with_warm=True, check=check)
         if report["status"] == "optimal":
-            return _summary(report), warm_next
+            return _summary(report, keep and warm_next), warm_next
         if report["status"] == "infeasible":  # IPOPT's local certificate, from a feasible neighbour's solution
-            return _summary(report), warm
+            return _summary(report, keep and warm_next), warm
     report, warm_next = solve_case(problem, case.procedure, params, governor, initial=initial, with_warm=True,
                                    check=check, starts="all" if warm is None else "profile")
-    return _summary(report), (warm_next if report["status"] == "optimal" else warm)
+    return _summary(report, keep and warm_next), (warm_next if report["status"] == "optimal" else warm)
 
 
-def _summary(report: dict) -> dict:
-    return {"status": report["status"], "runway_ft": report["runway_ft"], "iterations": report["iterations"],
-            "max_resimulation_error_ft": report["max_resimulation_error_ft"]}
+def _summary(report: dict, warm=None) -> dict:
+    summary = {"status": report["status"], "runway_ft": report["runway_ft"], "iterations": report["iterations"],
+               "max_resimulation_error_ft": report["max_resimulation_error_ft"]}
+    if warm:
+        summary.update(trajectory=report["trajectory"], warm=warm, final_time_s=report["final_time_s"],
+                       failure_point=report["failure_point"], solver_status=report["solver_status"])
+    return summary
 
 
 def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
-                   cases: list[FailureCase] | None = None, check: bool = False) -> list[dict]:
+                   cases: list[FailureCase] | None = None, check: bool = False, keep: bool = False) -> list[dict]:
     """CTO and RTO for a failure at each point; each chain warm-started from its neighbour.
 
-    ``check`` re-flies every answer with CVODES (resimulation.py); off by default for speed.
+    ``check`` re-flies every answer with CVODES (resimulation.py); off by default for speed.  ``keep``
+    keeps every solved trajectory and warm start in the entry's "cto"/"rto" dicts.
     """
     cases = cases or failure_cases(procedure)
     entries = [None] * len(cases)
@@ -112,7 +118,8 @@ def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProc
     for i in climb:  # from lift-off upwards
         entries[i] = {"cto": None, "rto": None}
         for problem in ("cto", "rto"):
-            entries[i][problem], warm[problem] = _solve(problem, cases[i], params, governor, warm[problem], check)
+            entries[i][problem], warm[problem] = _solve(problem, cases[i], params, governor, warm[problem], check,
+                                                        keep)
         if cto_warm is None:
             cto_warm = warm["cto"]
             for problem in ("cto", "rto"):
@@ -124,7 +131,7 @@ def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProc
             cto = {"status": "infeasible", "runway_ft": None, "iterations": 0,
                    "reason": f"not possible at {impossible_below:g} kn already"}
         else:
-            cto, cto_warm = _solve("cto", cases[i], params, governor, cto_warm, check)
+            cto, cto_warm = _solve("cto", cases[i], params, governor, cto_warm, check, keep)
             if cto["status"] == "infeasible":
                 impossible_below = cases[i].speed_kn
         rto = {"status": "optimal", "runway_ft": ground_rto_runway_ft(cases[i], procedure, params),

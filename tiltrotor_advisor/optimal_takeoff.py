@@ -144,6 +144,7 @@ class TakeoffOptimizer:
         self.solver = ca.nlpsol(f"{kind}_{transcription}", "ipopt", nlp, options)
         self._nlp, self._options = nlp, options
         self._warm_solver = None
+        self._limited_solvers: dict = {}
         self.nlp_function = ca.Function("nlp", [w, p], [nlp["f"], nlp["g"]])  # for baselines and checks
         self.report = ca.Function("report", [w, p], composite.substitute(
             objective, disc.final_time_s, terminal, disc.final_state, disc.final_rate))
@@ -158,9 +159,20 @@ class TakeoffOptimizer:
                        "ipopt.warm_start_bound_push": push, "ipopt.warm_start_bound_frac": push,
                        "ipopt.warm_start_slack_bound_push": push, "ipopt.warm_start_slack_bound_frac": push,
                        "ipopt.warm_start_mult_bound_push": push}
+            self._warm_options = options
             self._warm_solver = ca.nlpsol(f"{self.kind}_{self.transcription.name}_warm", "ipopt", self._nlp,
                                           options)
         return self._warm_solver
+
+    def limited_solver(self, max_iterations: int, warm: bool):
+        """The (warm) solver with an iteration cap: for an on-line re-plan that must answer in time."""
+        key = (int(max_iterations), bool(warm))
+        if key not in self._limited_solvers:
+            base = self.warm_solver if warm else self.solver  # makes sure the warm options exist
+            options = {**(self._warm_options if warm else self._options), "ipopt.max_iter": int(max_iterations)}
+            self._limited_solvers[key] = ca.nlpsol(f"{base.name()}_max{max_iterations}", "ipopt", self._nlp,
+                                                   options)
+        return self._limited_solvers[key]
 
     # --- bounds -------------------------------------------------------------
     def _state_bounds(self, params: Parameters, governor: str) -> tuple[np.ndarray, np.ndarray]:
@@ -277,9 +289,10 @@ class TakeoffOptimizer:
 
     def solve(self, initial: InitialCondition, params: Parameters, governor: str = "off",
               rate_limit_scale: float = 1.0, warm: dict | None = None, check: bool = True,
-              guess: np.ndarray | None = None) -> tuple[Solution, dict]:
+              guess: np.ndarray | None = None, max_iterations: int | None = None) -> tuple[Solution, dict]:
         """Solve from ``initial``; ``warm`` is the second value of an earlier solve (primal and dual),
         ``guess`` a primal starting point (e.g. ``guess_from`` another mesh) instead of the profile guess.
+        ``max_iterations`` caps IPOPT's iterations (a capped solve that stops early reports ``failed``).
 
         With ``check`` the optimal controls are re-flown by an adaptive integrator (resimulation.py).
         """
@@ -293,6 +306,8 @@ class TakeoffOptimizer:
         if warm is not None:
             arguments.update(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
         solver = self.solver if warm is None else self.warm_solver
+        if max_iterations is not None:
+            solver = self.limited_solver(max_iterations, warm is not None)
         started = time.perf_counter()
         out = solver(**arguments)
         solve_time = time.perf_counter() - started

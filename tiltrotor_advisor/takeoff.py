@@ -118,18 +118,38 @@ def initial_condition(procedure: TakeoffProcedure, params: Parameters) -> Initia
     control = np.array(result.control)
     failure = FailurePoint(distance, procedure.failure_height_ft, speed_kn, time_s, procedure.climb_angle_deg,
                            result.power_required_hp)
-    delay = params.pilot_delay_s
+    return pilot_delay(state, control, result.power_required_hp, params, failure)
+
+
+def pilot_delay(state, control, power_before_failure_hp: float, params: Parameters,
+                failure: FailurePoint | None = None, duration_s: float | None = None) -> InitialCondition:
+    """Fly the pilot delay from a state at the failure instant: stick and nacelle frozen, the governor
+    law (48) setting thrust, the power decaying by (18).  ``duration_s`` defaults to params.pilot_delay_s.
+
+    Used for the nominal failure point above and, by the advisor, from the actual state when a failure
+    is detected (then ``failure`` describes that state).
+    """
+    state = np.asarray(state, dtype=float)
+    control = np.asarray(control, dtype=float)
+    if failure is None:
+        speed_kn = math.hypot(state[0], state[1]) / KNOT_TO_FT_S
+        failure = FailurePoint(float(state[6]), float(state[5]), speed_kn, math.nan,
+                               math.degrees(float(state[2]) - math.atan2(float(state[0]), float(state[1]))),
+                               float(power_before_failure_hp))
+    delay = params.pilot_delay_s if duration_s is None else float(duration_s)
+    if delay < 0.0:
+        raise ParameterError(f"pilot delay = {delay!r} s is outside its valid range 0 to 5 s")
     if delay == 0.0:
         return InitialCondition(state.tolist(), control.tolist(), 0.0, failure,
-                                {"time_s": [0.0], "states": [state.tolist()], "thrust_lb": [control[0]]})
+                                {"time_s": [0.0], "states": [state.tolist()], "thrust_lb": [float(control[0])]})
     integrator = _delay_integrator(delay)
     z0 = 2 * control[0] / params.weight_lb
-    out = integrator(x0=state, z0=z0, p=np.r_[control[1], control[2], result.power_required_hp, params.as_vector()])
+    out = integrator(x0=state, z0=z0, p=np.r_[control[1], control[2], power_before_failure_hp, params.as_vector()])
     states = np.array(out["xf"]).T
     thrust = np.array(out["zf"]).ravel() * params.weight_lb / 2
     times = np.linspace(0.0, delay, 21)
     history = {"time_s": times.tolist(), "states": [state.tolist()] + states.tolist(),
-               "thrust_lb": [control[0]] + thrust.tolist()}
+               "thrust_lb": [float(control[0])] + thrust.tolist()}
     end = states[-1].copy()
     control_end = np.array([thrust[-1], control[1], control[2]])
     return InitialCondition(end.tolist(), control_end.tolist(), delay, failure, history)

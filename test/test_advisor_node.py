@@ -1,0 +1,162 @@
+"""The advisor node as a separate process, over real DDS on loopback: advice, bad input, stale input,
+re-plan after a failure, and the fallback when the re-plan fails or is late."""
+
+import math
+import time
+from types import SimpleNamespace
+
+import pytest
+
+import rclpy  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
+from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory  # noqa: E402
+
+from tiltrotor_advisor.nodes.harness import Collector, private_environment, start_node, stop_process  # noqa: E402
+from tiltrotor_advisor.nodes.advisor import LATCHED, STREAM  # noqa: E402
+from tiltrotor_advisor.nodes.conversion import state_message  # noqa: E402
+from tiltrotor_advisor.parameters import KNOT_TO_FT_S, Parameters  # noqa: E402
+from tiltrotor_advisor.planner_process import warm_up_request  # noqa: E402
+from tiltrotor_advisor.takeoff import TakeoffProcedure  # noqa: E402
+from tiltrotor_advisor.takeoff_advisory import CONTINUE  # noqa: E402
+
+TOPICS = {"/tiltrotor/advisory": (Advisory, STREAM), "/tiltrotor/reference/cto": (ReferenceTrajectory, LATCHED),
+          "/tiltrotor/reference/rto": (ReferenceTrajectory, LATCHED),
+          "/tiltrotor/reference/active": (ReferenceTrajectory, LATCHED), "/diagnostics": (DiagnosticArray, 10)}
+
+
+def ground_state(distance_ft: float, speed_kn: float, time_s: float) -> AircraftState:
+    simulated = SimpleNamespace(time_s=time_s, state=[0.0, speed_kn * KNOT_TO_FT_S, 0.0, 0.0, 61.68, 0.0, distance_ft],
+                                control=[12000.0, 0.0, math.radians(70.0)], power_available_hp=3000.0,
+                                power_required_hp=2000.0, engine_status=(0, 0), phase="ground_roll",
+                                airspeed_kn=speed_kn, flight_path_angle_deg=0.0)
+    return state_message(simulated, rclpy.clock.Clock().now().to_msg())
+
+
+def failure_state() -> tuple[AircraftState, object]:
+    """The state at the nominal failure point (10 ft) with the right engine failed."""
+    request = warm_up_request(TakeoffProcedure(), Parameters(), CONTINUE, 100)
+    simulated = SimpleNamespace(time_s=request.time_s, state=request.state, control=request.control,
+                                power_available_hp=request.power_before_failure_hp,
+                                power_required_hp=request.power_before_failure_hp, engine_status=(0, 1),
+                                phase="pilot_delay", airspeed_kn=math.hypot(*request.state[:2]) / KNOT_TO_FT_S,
+                                flight_path_angle_deg=8.0)
+    return state_message(simulated, rclpy.clock.Clock().now().to_msg()), request
+
+
+@pytest.fixture(scope="module")
+def ros(tmp_path_factory):
+    environment = private_environment()
+    rclpy.init()
+    yield environment, tmp_path_factory.mktemp("advisor_logs")
+    rclpy.shutdown()
+
+
+def _advisor(ros, name, **parameters):
+    environment, logs = ros
+    process = start_node("advisor", {"runway_available_ft": 1000.0, **parameters}, logs / f"{name}.log", environment)
+    collector = Collector(f"test_{name}", TOPICS, {"/tiltrotor/state": (AircraftState, STREAM)})
+    return process, collector, logs / f"{name}.log"
+
+
+def _wait_ready(collector, process, log):
+    deadline = time.monotonic() + 300.0
+    while time.monotonic() < deadline:
+        assert process.poll() is None, log.read_text()
+        collector.publish("/tiltrotor/state", ground_state(10.0, 5.0, 0.1))
+        if any(m.status == Advisory.STATUS_OK for m in collector.received("/tiltrotor/advisory")):
+            return
+        time.sleep(0.05)
+    raise AssertionError("the advisor never became ready:\n" + log.read_text())
+
+
+def test_advisor_advises_rejects_bad_input_goes_stale_and_replans(ros):
+    process, collector, log = _advisor(ros, "advisor_main")
+    try:
+        _wait_ready(collector, process, log)
+        # for a failure at 5 kn: the first analysed point (20 kn), where no CTO is possible and the RTO brakes
+        cto = collector.wait_for("/tiltrotor/reference/cto", timeout_s=10.0)
+        rto = collector.wait_for("/tiltrotor/reference/rto", timeout_s=10.0)
+        assert cto.source == ReferenceTrajectory.SOURCE_PRECOMPUTED and not cto.active
+        assert cto.solver_status == "infeasible" and not cto.points and math.isnan(cto.runway_required_ft)
+        assert rto.solver_status == "optimal" and rto.points and rto.points[-1].u_ft_s == pytest.approx(0.0)
+
+        # a valid state before the TDP: reject; after it: continue
+        n = len(collector.received("/tiltrotor/advisory"))
+        collector.publish("/tiltrotor/state", ground_state(100.0, 25.0, 1.0))
+        early = collector.wait_for("/tiltrotor/advisory", lambda m: m.state_time_s == 1.0, after=n)
+        assert early.status == Advisory.STATUS_OK and not early.past_tdp and early.action == Advisory.ACTION_REJECT
+        assert early.tdp_distance_ft > 100.0 and early.field_length_required_ft <= 1000.0 and early.takeoff_allowed
+        assert early.rto_margin_ft == pytest.approx(1000.0 - early.rto_runway_required_ft)
+        collector.publish("/tiltrotor/state", ground_state(320.0, 38.0, 2.0))
+        late = collector.wait_for("/tiltrotor/advisory", lambda m: m.state_time_s == 2.0, after=n)
+        assert late.past_tdp and late.action == Advisory.ACTION_CONTINUE
+
+        # NaN, infinity, out of range: marked invalid in the advisory and the diagnostics, last plan kept
+        for i, (field, value) in enumerate((("height_ft", math.nan), ("airspeed_kn", math.inf),
+                                            ("pitch_deg", 80.0))):
+            bad = ground_state(330.0, 38.5, 3.0 + i)
+            setattr(bad, field, value)
+            collector.publish("/tiltrotor/state", bad)
+            answer = collector.wait_for("/tiltrotor/advisory", lambda m, t=3.0 + i: m.state_time_s == t, after=n)
+            assert answer.status == Advisory.STATUS_INPUT_INVALID and field in answer.status_detail
+            assert answer.past_tdp == late.past_tdp and answer.cto_runway_required_ft == late.cto_runway_required_ft
+        collector.wait_for("/diagnostics", lambda m: m.status[0].level == DiagnosticStatus.ERROR and
+                           "height_ft" in m.status[0].message)
+        assert process.poll() is None
+        collector.publish("/tiltrotor/state", ground_state(330.0, 38.5, 6.0))
+        assert collector.wait_for("/tiltrotor/advisory", lambda m: m.state_time_s == 6.0,
+                                  after=n).status == Advisory.STATUS_OK
+
+        # no state for 0.2 s: STALE
+        stale_from = len(collector.received("/tiltrotor/advisory"))
+        time.sleep(0.5)
+        stale = collector.wait_for("/tiltrotor/advisory", lambda m: m.status == Advisory.STATUS_STALE,
+                                   after=stale_from, timeout_s=2.0)
+        assert "no state" in stale.status_detail and stale.past_tdp
+
+        # an engine fails at 10 ft: CONTINUE, re-planned from that state, published latched as active
+        message, request = failure_state()
+        collector.publish("/tiltrotor/state", message)
+        sent = time.monotonic()
+        active = collector.wait_for("/tiltrotor/reference/active", timeout_s=10.0)
+        latency = time.monotonic() - sent
+        assert active.active and active.kind == ReferenceTrajectory.KIND_CTO
+        assert active.source == ReferenceTrajectory.SOURCE_REPLANNED and active.solver_status == "optimal"
+        assert 650.0 < active.runway_required_ft < 800.0 and len(active.points) > 20
+        assert active.start_time_s == pytest.approx(request.time_s + Parameters().pilot_delay_s)
+        assert latency < 5.0  # the benchmark measures it properly; here: it arrives
+        collector.publish("/tiltrotor/state", message)
+        after = collector.wait_for("/tiltrotor/advisory", lambda m: m.plan_status == Advisory.PLAN_REPLANNED,
+                                   after=n, timeout_s=5.0)
+        assert after.engine_failed and after.action == Advisory.ACTION_CONTINUE and "re-planned" in after.plan_detail
+    finally:
+        collector.close()
+        code = stop_process(process)
+    assert code == 0, log.read_text()
+
+
+@pytest.mark.parametrize("name, parameters, reason", [
+    ("advisor_failing", {"replan_max_iterations": 1}, "ended failed"),
+    ("advisor_late", {"test_replan_delay_s": 3.0, "replan_timeout_s": 0.3}, "took longer"),
+])
+def test_advisor_falls_back_to_the_precomputed_plan(ros, name, parameters, reason):
+    process, collector, log = _advisor(ros, name, **parameters)
+    try:
+        _wait_ready(collector, process, log)
+        message, _ = failure_state()
+        n = len(collector.received("/tiltrotor/advisory"))
+        collector.publish("/tiltrotor/state", message)
+        active = collector.wait_for("/tiltrotor/reference/active", timeout_s=10.0)
+        assert active.source == ReferenceTrajectory.SOURCE_FALLBACK and active.active and active.points
+        assert active.solver_status == "optimal"  # the precomputed plan itself had converged
+        time.sleep(0.1)
+        collector.publish("/tiltrotor/state", message)
+        advisory = collector.wait_for("/tiltrotor/advisory", lambda m: m.plan_status == Advisory.PLAN_FALLBACK,
+                                      after=n, timeout_s=5.0)
+        assert reason in advisory.plan_detail and "precomputed" in advisory.plan_detail
+        collector.wait_for("/diagnostics", lambda m: m.status[0].level == DiagnosticStatus.WARN and
+                           reason in m.status[0].message, timeout_s=5.0)
+    finally:
+        collector.close()
+        code = stop_process(process)
+    assert code == 0, log.read_text()

@@ -1,0 +1,69 @@
+"""`tiltrotor demo` end to end: three node processes over real DDS, a bag, its analysis, and rosbags."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from rosbags.highlevel import AnyReader
+
+from tiltrotor_advisor.demo import ros_environment
+
+
+def _demo(tmp_path: Path, *options: str) -> dict:
+    command = [sys.executable, "-m", "tiltrotor_advisor.cli", "demo", "--bag-folder", str(tmp_path / "bags"),
+               "--out", str(tmp_path / "out"), "--real-time-factor", "4", "--json", *options]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=600, env=ros_environment())
+    assert done.returncode == 0, done.stderr[-3000:]
+    return json.loads(done.stdout)
+
+
+def _read_with_rosbags(bag: str) -> dict:
+    counts, state_times, answered = {}, set(), set()
+    with AnyReader([Path(bag)]) as reader:
+        for connection, _, raw in reader.messages():
+            message = reader.deserialize(raw, connection.msgtype)  # every message decodes, custom types too
+            counts[connection.topic] = counts.get(connection.topic, 0) + 1
+            if connection.topic == "/tiltrotor/state":
+                state_times.add(message.time_s)
+            elif connection.topic == "/tiltrotor/advisory":
+                answered.add(message.state_time_s)
+    counts["states_without_advisory"] = len(state_times - answered)
+    return counts
+
+
+def test_demo_continues_after_a_failure_at_10_ft(tmp_path):
+    result = _demo(tmp_path)
+    decision, runway = result["decision"], result["runway"]
+    assert decision["detected"]["action"] == "CONTINUE"
+    assert result["decision"]["active_reference"]["source"] == "REPLANNED"
+    assert runway["kind"] == "CTO" and runway["used_ft"] == pytest.approx(runway["planned_ft"], abs=5.0)
+    assert 650.0 < runway["planned_ft"] < 800.0
+    assert result["tracking"]["height_ft"]["max_abs"] < 2.0
+    assert result["advisory_status"]["INPUT_INVALID"] == 0
+    assert (tmp_path / "out" / "demo.png").stat().st_size > 10_000
+    counts = _read_with_rosbags(result["run"]["bag"])
+    assert counts["/tiltrotor/state"] == result["recording"]["states"] > 300
+    assert counts["/tiltrotor/reference/active"] == 1 and counts["states_without_advisory"] == 0
+    assert all(code == 0 for code in result["run"]["exit_codes"].values())
+
+
+def test_demo_rejects_a_failure_on_the_ground_roll_before_the_tdp(tmp_path):
+    result = _demo(tmp_path, "--failure-distance", "150")
+    assert result["decision"]["detected"]["action"] == "REJECT"
+    assert result["decision"]["detected"]["past_tdp"] is False
+    runway = result["runway"]
+    assert runway["kind"] == "RTO" and runway["used_ft"] == pytest.approx(runway["planned_ft"], abs=2.0)
+    counts = _read_with_rosbags(result["run"]["bag"])
+    assert counts["/tiltrotor/state"] == result["recording"]["states"] and counts["states_without_advisory"] == 0
+
+
+def test_demo_bad_input_exits_2_before_starting_anything(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "demo", "--runway-available", "-5",
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and "-5" in done.stderr and "above 0" in done.stderr
+    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "demo", "--weight", "20000",
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 2 and "20000" in done.stderr and "16000" in done.stderr
+    assert not (tmp_path / "out" / "logs").exists()

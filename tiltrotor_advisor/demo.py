@@ -1,0 +1,115 @@
+"""`tiltrotor demo`: the whole scenario with the three nodes as separate processes.
+
+There is no ros2 launch on PyPI, so this is the launch file: it starts the
+recorder, the advisor and the simulator (in that order, each its own
+process, on a private ROS domain with localhost-only discovery), waits for
+the simulator to finish the takeoff, stops the other two with SIGINT, and
+reads the bag back with bag_analysis.py for the advisory timeline.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+NODES = ("recorder", "advisor", "simulator")
+
+
+def ros_environment(domain_id: int | None = None) -> dict:
+    """This process's environment with DDS kept on this machine, on a private domain."""
+    environment = dict(os.environ)
+    environment["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    environment["ROS_DOMAIN_ID"] = str(domain_id if domain_id is not None else random.randint(100, 199))
+    environment.setdefault("PYTHONUNBUFFERED", "1")
+    return environment
+
+
+def node_command(node: str, parameters: dict) -> list[str]:
+    """The node's console script if it is on PATH beside this Python, else ``python -m``."""
+    script = Path(sys.executable).parent / f"{node}_node"
+    command = [str(script)] if script.exists() else [sys.executable, "-m", f"tiltrotor_advisor.nodes.{node}"]
+    arguments = ["--ros-args"]
+    for name, value in parameters.items():
+        if isinstance(value, bool):
+            value = "true" if value else "false"
+        elif isinstance(value, (list, tuple)):
+            value = "[" + ",".join(str(v) for v in value) + "]"
+        arguments += ["-p", f"{name}:={value}"]
+    return command + arguments
+
+
+def stop(process: subprocess.Popen, timeout_s: float = 15.0) -> int:
+    """SIGINT, then SIGTERM, then SIGKILL: the exit code."""
+    for sent in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+        if process.poll() is not None:
+            break
+        process.send_signal(sent)
+        try:
+            process.wait(timeout=timeout_s if sent != signal.SIGKILL else None)
+        except subprocess.TimeoutExpired:
+            continue
+    return process.wait()
+
+
+def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0, runway_available_ft: float = 1000.0,
+             bag_folder: Path = Path("bags"), bag_name: str | None = None, log_folder: Path = Path("out/demo/logs"),
+             real_time_factor: float = 1.0, domain_id: int | None = None, timeout_s: float = 600.0,
+             model_parameters: list[str] = (), failure_distance_ft: float | None = None, progress=print) -> dict:
+    """Run the scenario; returns {bag, exit_codes, logs, domain_id}.  Raises RuntimeError if a node fails."""
+    bag_name = bag_name or "demo_" + datetime.now(timezone.utc).strftime("%Y%m%d_%H%M%S")
+    bag_folder, log_folder = Path(bag_folder), Path(log_folder)
+    log_folder.mkdir(parents=True, exist_ok=True)
+    environment = ros_environment(domain_id)
+    failure = {} if failure_height_ft is None else {"failure_height_ft": float(failure_height_ft)}
+    if failure_distance_ft is not None:  # instead of the height: anywhere along the takeoff, the ground roll too
+        failure = {"failure_distance_ft": float(failure_distance_ft)}
+    model = {"model_parameters": list(model_parameters)} if model_parameters else {}
+    parameters = {
+        "recorder": {"bag_folder": str(bag_folder), "bag_name": bag_name},
+        "advisor": {"weight_lb": float(weight_lb), "runway_available_ft": float(runway_available_ft), **model},
+        "simulator": {"weight_lb": float(weight_lb), "real_time_factor": float(real_time_factor), **failure,
+                      "wait_for_subscribers": 2,  # the advisor and the recorder
+                      **model},
+    }
+    processes, logs = {}, {}
+    started = time.monotonic()
+
+    def terminated(number, frame):  # SIGTERM to the demo: stop the nodes as for SIGINT
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, terminated)
+    try:
+        for node in NODES:
+            logs[node] = log_folder / f"{node}.log"
+            stream = logs[node].open("w")
+            processes[node] = subprocess.Popen(node_command(node, parameters[node]), stdout=stream,
+                                               stderr=subprocess.STDOUT, env=environment)
+            progress(f"started {node}_node (pid {processes[node].pid}, ROS_DOMAIN_ID "
+                     f"{environment['ROS_DOMAIN_ID']}), log {logs[node]}")
+            if node == "recorder":
+                time.sleep(1.0)  # its subscriptions are up before anything is published
+        simulator = processes["simulator"]
+        while simulator.poll() is None:
+            for node in ("recorder", "advisor"):
+                if processes[node].poll() is not None:
+                    raise RuntimeError(f"{node}_node exited with code {processes[node].returncode} during the "
+                                       f"takeoff; see {logs[node]}")
+            if time.monotonic() - started > timeout_s:
+                raise RuntimeError(f"the takeoff did not finish within {timeout_s:g} s; see {logs['simulator']}")
+            time.sleep(0.1)
+        if simulator.returncode != 0:
+            raise RuntimeError(f"simulator_node exited with code {simulator.returncode}; see {logs['simulator']}")
+        time.sleep(0.5)  # the last advisories reach the recorder
+    finally:
+        codes = {node: stop(process) for node, process in reversed(list(processes.items()))}
+        signal.signal(signal.SIGTERM, previous)
+    if codes.get("recorder") not in (0, None):
+        raise RuntimeError(f"recorder_node exited with code {codes['recorder']}; see {logs['recorder']}")
+    return {"bag": str(bag_folder / bag_name), "exit_codes": codes, "logs": {k: str(v) for k, v in logs.items()},
+            "domain_id": int(environment["ROS_DOMAIN_ID"]), "wall_time_s": time.monotonic() - started}

@@ -1,0 +1,354 @@
+"""The takeoff-decision advisor node.
+
+Subscribes to the aircraft state; for every state publishes the advisory
+(past the TDP? continue or reject if an engine fails now; runway required
+and margins); publishes the CTO and RTO trajectories for a failure now
+(latched) whenever the nearest analysed failure point changes; when a state
+shows an engine failed, asks the planner process for a re-plan from that
+state and publishes the trajectory to fly on ``<reference_prefix>/active``:
+the re-planned one, or the precomputed one if the re-plan fails or is not
+back within ``replan_timeout_s`` (plan status FALLBACK, with the reason).
+
+The state callback only interpolates the start-up plan: every solve runs in
+the planner process (planner_process.py).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import threading
+import time
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import Path
+from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
+
+from ..parameters import ParameterError, Parameters
+from ..planner_process import PlannerProcess
+from ..takeoff import TakeoffProcedure
+from ..takeoff_advisory import (CONTINUE, ReplanRequest, ReplanResult, advise, invalid_fields)
+from . import conversion
+
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+STREAM = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+
+def _range(low: float, high: float) -> dict:
+    return {"floating_point_range": [FloatingPointRange(from_value=low, to_value=high)]}
+
+
+class AdvisorNode(Node):
+
+    def __init__(self):
+        super().__init__("tiltrotor_advisor")
+        declare = self.declare_parameter
+        declare("weight_lb", 14000.0, ParameterDescriptor(description="gross weight (lb)", **_range(10000.0, 16000.0)))
+        declare("runway_available_ft", 1000.0,
+                ParameterDescriptor(description="runway available (ft)", **_range(1.0, 100000.0)))
+        declare("governor", "off", ParameterDescriptor(description="rotor governor after the pilot delay: off or on"))
+        declare("model_parameters", [""], ParameterDescriptor(
+            description="model parameters as NAME=VALUE (any name of `tiltrotor params`), e.g. k_ind=1.2"))
+        declare("liftoff_speed_kn", 40.0, ParameterDescriptor(description="procedure lift-off speed V_L (kn)",
+                                                              **_range(20.0, 80.0)))
+        declare("climb_angle_deg", 8.0, ParameterDescriptor(description="procedure climb angle (deg)",
+                                                            **_range(2.0, 20.0)))
+        declare("acceleration_g", 0.2, ParameterDescriptor(description="procedure acceleration (g)",
+                                                           **_range(0.05, 0.5)))
+        declare("state_topic", "/tiltrotor/state", ParameterDescriptor(description="AircraftState input"))
+        declare("advisory_topic", "/tiltrotor/advisory", ParameterDescriptor(description="Advisory output"))
+        declare("reference_prefix", "/tiltrotor/reference",
+                ParameterDescriptor(description="prefix of the cto, rto, active (and *_path) reference topics"))
+        declare("diagnostics_topic", "/diagnostics", ParameterDescriptor(description="DiagnosticArray output"))
+        declare("stale_timeout_s", 0.2, ParameterDescriptor(description="no state for this long: status STALE",
+                                                            **_range(0.01, 10.0)))
+        declare("replan_timeout_s", 0.8, ParameterDescriptor(
+            description="a re-plan not back in this time is replaced by the precomputed plan (keep it under the "
+                        "pilot delay)", **_range(0.0001, 10.0)))
+        declare("replan_max_iterations", 100, ParameterDescriptor(
+            description="IPOPT iteration cap of the re-plan",
+            integer_range=[IntegerRange(from_value=1, to_value=3000, step=1)]))
+        declare("test_replan_delay_s", 0.0, ParameterDescriptor(
+            description="extra seconds added to each re-plan: only for testing the too-late fallback",
+            **_range(0.0, 60.0)))
+        value = lambda name: self.get_parameter(name).value  # noqa: E731
+        assignments = [a for a in value("model_parameters") if a]
+        self.params = Parameters().with_values(weight_lb=value("weight_lb")).with_assignments(assignments).validate()
+        self.procedure = TakeoffProcedure(liftoff_speed_kn=value("liftoff_speed_kn"),
+                                          climb_angle_deg=value("climb_angle_deg"),
+                                          acceleration_g=value("acceleration_g")).validate()
+        self.governor = value("governor")
+        if self.governor not in ("off", "on"):
+            raise ParameterError(f"governor = {self.governor!r} is not one of off, on")
+        self.runway_available_ft = value("runway_available_ft")
+        self.stale_timeout_s = value("stale_timeout_s")
+        self.replan_timeout_s = value("replan_timeout_s")
+        self.replan_max_iterations = value("replan_max_iterations")
+        self.test_replan_delay_s = value("test_replan_delay_s")
+        prefix = value("reference_prefix").rstrip("/")
+
+        self.advisory_publisher = self.create_publisher(Advisory, value("advisory_topic"), STREAM)
+        self.reference_publishers = {name: self.create_publisher(ReferenceTrajectory, f"{prefix}/{name}", LATCHED)
+                                     for name in ("cto", "rto", "active")}
+        self.path_publishers = {name: self.create_publisher(Path, f"{prefix}/{name}_path", LATCHED)
+                                for name in ("cto", "rto", "active")}
+        self.diagnostics_publisher = self.create_publisher(DiagnosticArray, value("diagnostics_topic"), 10)
+        self.create_subscription(AircraftState, value("state_topic"), self.on_state, STREAM)
+
+        self.plan = None  # plan.summary() from the planner process
+        self.plan_error = ""
+        self.last_advisory = Advisory()
+        self.last_state_time = None  # monotonic time of the last state received
+        self.last_power_required_hp = math.nan
+        self.published_index = None
+        self.pending_index = None  # analysed point whose CTO/RTO are to be published (off the state callback)
+        self.failure = None  # dict once a failure has been seen
+        self.plan_status, self.plan_detail = Advisory.PLAN_NONE, "computing the decision plan"
+        self.lock = threading.Lock()
+        self.planner = PlannerProcess(self.params, self.procedure, self.governor, self.replan_max_iterations)
+        self.listener = threading.Thread(target=self._listen, name="planner_listener", daemon=True)
+        self.running = True
+        self.listener.start()
+        self.create_timer(0.05, self.check_stale)
+        self.create_timer(1.0, self.publish_health)
+        self.get_logger().info(f"advisor for {self.params.weight_lb:g} lb, runway {self.runway_available_ft:g} ft: "
+                               "planning")
+
+    # --- state -> advisory -------------------------------------------------------------------
+    def on_state(self, message: AircraftState) -> None:
+        started = time.perf_counter()
+        self.last_state_time = time.monotonic()
+        advisory = Advisory()
+        advisory.state_stamp = message.header.stamp
+        advisory.state_time_s = float(message.time_s)
+        advisory.runway_available_ft = float(self.runway_available_ft)
+        values = conversion.state_values(message)
+        problems = invalid_fields(values)
+        plan = self.plan
+        if plan is None:
+            advisory.status = Advisory.STATUS_INITIALISING
+            advisory.status_detail = self.plan_error or "the decision plan is being computed"
+        elif problems:
+            self._copy_decision(self.last_advisory, advisory)  # the last valid advice stands
+            advisory.status = Advisory.STATUS_INPUT_INVALID
+            advisory.status_detail = "state ignored: " + "; ".join(problems)
+            self.publish_health(level="error", text=advisory.status_detail)
+        else:
+            advisory.status = Advisory.STATUS_OK
+            advice = advise(plan, values["distance_ft"], self.runway_available_ft)
+            self._fill(advisory, plan, advice)
+            if values["engine_failed"] and self.failure is None:
+                self._failure_detected(values, advice)
+            elif not values["engine_failed"]:
+                self.last_power_required_hp = values["power_required_hp"]
+                if advice.nearest_index != self.published_index:
+                    self.published_index = advice.nearest_index  # published by the listener thread
+                    self.pending_index = advice.nearest_index
+            if self.failure is not None:
+                advisory.engine_failed = True
+                advisory.action = conversion.ACTIONS[self.failure["action"]]
+        with self.lock:
+            advisory.plan_status, advisory.plan_detail = self.plan_status, self.plan_detail
+        if plan is not None and not problems:
+            self.last_advisory = advisory
+        advisory.decision_time_ms = (time.perf_counter() - started) * 1e3
+        advisory.header.stamp = self.get_clock().now().to_msg()
+        self.advisory_publisher.publish(advisory)
+
+    def _fill(self, advisory: Advisory, plan: dict, advice) -> None:
+        decision = plan["decision"]
+        tdp = decision["tdp"] or {}
+        advisory.past_tdp = advice.past_tdp
+        advisory.action = conversion.ACTIONS[advice.action]
+        required = decision["field_length_required_ft"]
+        advisory.field_length_required_ft = float(required) if required is not None else math.nan
+        advisory.takeoff_allowed = required is not None and required <= self.runway_available_ft
+        balanced = decision["balanced_field_length_ft"]
+        advisory.balanced_field_length_ft = float(balanced) if balanced is not None else math.nan
+        advisory.cto_runway_required_ft = advice.cto_runway_required_ft
+        advisory.rto_runway_required_ft = advice.rto_runway_required_ft
+        advisory.cto_margin_ft, advisory.rto_margin_ft = advice.cto_margin_ft, advice.rto_margin_ft
+        advisory.tdp_distance_ft = float(tdp.get("distance_ft", math.nan))
+        advisory.tdp_height_ft = float(tdp.get("height_ft", math.nan))
+        advisory.tdp_speed_kn = float(tdp.get("speed_kn", math.nan))
+
+    @staticmethod
+    def _copy_decision(source: Advisory, target: Advisory) -> None:
+        for name in ("past_tdp", "action", "engine_failed", "takeoff_allowed", "cto_runway_required_ft",
+                     "rto_runway_required_ft", "cto_margin_ft", "rto_margin_ft", "field_length_required_ft",
+                     "balanced_field_length_ft", "tdp_distance_ft", "tdp_height_ft", "tdp_speed_kn"):
+            setattr(target, name, getattr(source, name))
+
+    # --- failure -> re-plan -------------------------------------------------------------------
+    def _failure_detected(self, values: dict, advice) -> None:
+        state, control = conversion.model_state(values)
+        power_before = self.last_power_required_hp
+        if not math.isfinite(power_before):
+            power_before = values["power_required_hp"]
+        request = ReplanRequest(values["time_s"], state, control, power_before, advice.action,
+                                values["on_ground"], self.replan_max_iterations, self.test_replan_delay_s)
+        self.failure = {"action": advice.action, "request": request, "detected": time.monotonic(),
+                        "deadline": time.monotonic() + self.replan_timeout_s, "answered": False,
+                        "stamp_wall": time.time()}
+        with self.lock:
+            self.plan_status = Advisory.PLAN_REPLANNING
+            self.plan_detail = (f"engine failure at {values['distance_ft']:.0f} ft, {values['height_ft']:.1f} ft: "
+                                f"{advice.action.upper()}; re-planning from the actual state")
+        self.get_logger().warning(self.plan_detail)
+        self.planner.send(request)
+
+    def _listen(self) -> None:
+        """The planner's answers (plan, re-plans), and the re-plan deadline."""
+        while self.running:
+            message = self.planner.receive(0.005)
+            index, self.pending_index = self.pending_index, None
+            if index is not None and self.failure is None:
+                self._publish_precomputed(index)
+            failure = self.failure
+            if failure is not None and not failure["answered"] and time.monotonic() > failure["deadline"]:
+                self._fly_fallback(f"the re-plan took longer than replan_timeout_s = {self.replan_timeout_s:g} s")
+            if message is None:
+                continue
+            kind, payload = message
+            if kind == "plan":
+                self.plan = payload
+                decision = payload["decision"]
+                tdp = decision["tdp"] or {}
+                with self.lock:
+                    self.plan_status = Advisory.PLAN_PRECOMPUTED
+                    self.plan_detail = (f"decision plan {'read from the cache' if payload['from_cache'] else 'computed'}"
+                                        f" ({payload['compute_time_s']:.1f} s); TDP at {tdp.get('distance_ft', math.nan):.0f}"
+                                        f" ft, field length required {decision['field_length_required_ft']:.0f} ft")
+                self.get_logger().info(self.plan_detail)
+                self.published_index = 0
+                self._publish_precomputed(0)  # for a failure at brake release, until states arrive
+            elif kind == "replanned":
+                self._replanned(ReplanResult(**payload))
+            elif kind in ("error", "replan_error", "exited"):
+                detail = f"planner: {payload}"
+                self.get_logger().error(detail)
+                if self.plan is None:
+                    self.plan_error = detail
+                if failure is not None and not failure["answered"]:
+                    self._fly_fallback(detail)
+                if kind == "exited":
+                    return
+
+    def _replanned(self, result: ReplanResult) -> None:
+        failure = self.failure
+        if failure is None or failure["answered"]:
+            self.get_logger().warning(f"re-plan answer after the fallback was flown ({result.total_time_s:.3f} s), "
+                                      "ignored")
+            return
+        if result.status != "optimal":
+            self._fly_fallback(f"the re-plan ended {result.status} ({result.solver_status})")
+            return
+        failure["answered"] = True
+        reference = {"kind": result.kind, "status": result.status, "runway_required_ft": result.runway_required_ft,
+                     "failure_distance_ft": failure["request"].state[6], "failure_height_ft":
+                         failure["request"].state[5], "failure_speed_kn": conversion.speed_kn(
+                         failure["request"].state[1], failure["request"].state[0]), "trajectory": result.trajectory}
+        self._publish_active(reference, "replanned", result.start_time_s)
+        latency = time.monotonic() - failure["detected"]
+        with self.lock:
+            self.plan_status = Advisory.PLAN_REPLANNED
+            self.plan_detail = (f"{result.kind.upper()} re-planned from the actual state in {latency * 1e3:.0f} ms "
+                                f"({result.iterations} iterations, from {result.warm_from}): runway required "
+                                f"{result.runway_required_ft:.0f} ft")
+        self.get_logger().info(self.plan_detail)
+
+    def _fly_fallback(self, reason: str) -> None:
+        failure = self.failure
+        failure["answered"] = True
+        plan = self.plan
+        request = failure["request"]
+        kind = "cto" if request.action == CONTINUE else "rto"
+        index = min(range(len(plan["curve"])), key=lambda i: abs(plan["curve"][i]["failure_distance_ft"] -
+                                                                  request.state[6]))
+        entry = plan["curve"][index]
+        reference = {"kind": kind, "status": entry[kind]["status"], "runway_required_ft": entry[kind]["runway_ft"],
+                     "failure_distance_ft": entry["failure_distance_ft"], "failure_height_ft": entry["height_ft"],
+                     "failure_speed_kn": entry["speed_kn"], "trajectory": entry[kind].get("trajectory")}
+        self._publish_active(reference, "fallback", request.time_s + self.params.pilot_delay_s)
+        with self.lock:
+            self.plan_status = Advisory.PLAN_FALLBACK
+            self.plan_detail = (f"{reason}: flying the precomputed {kind.upper()} for a failure at "
+                                f"{entry['failure_distance_ft']:.0f} ft")
+        self.get_logger().warning(self.plan_detail)
+        self.publish_health(level="warn", text=self.plan_detail)
+
+    # --- publishing ------------------------------------------------------------------------------
+    def _publish_precomputed(self, index: int) -> None:
+        entry = self.plan["curve"][index]
+        stamp = self.get_clock().now().to_msg()
+        for kind in ("cto", "rto"):
+            reference = {"kind": kind, "status": entry[kind]["status"], "runway_required_ft": entry[kind]["runway_ft"],
+                         "failure_distance_ft": entry["failure_distance_ft"], "failure_height_ft": entry["height_ft"],
+                         "failure_speed_kn": entry["speed_kn"], "trajectory": entry[kind].get("trajectory")}
+            self.reference_publishers[kind].publish(
+                conversion.reference_message(reference, stamp, "precomputed", False, math.nan))
+            self.path_publishers[kind].publish(conversion.path_message(reference, stamp))
+
+    def _publish_active(self, reference: dict, source: str, start_time_s: float) -> None:
+        stamp = self.get_clock().now().to_msg()
+        self.reference_publishers["active"].publish(
+            conversion.reference_message(reference, stamp, source, True, start_time_s))
+        self.path_publishers["active"].publish(conversion.path_message(reference, stamp))
+
+    def check_stale(self) -> None:
+        if self.last_state_time is None or time.monotonic() - self.last_state_time <= self.stale_timeout_s:
+            return
+        advisory = Advisory()
+        self._copy_decision(self.last_advisory, advisory)
+        advisory.state_stamp = self.last_advisory.state_stamp
+        advisory.state_time_s = self.last_advisory.state_time_s
+        advisory.runway_available_ft = float(self.runway_available_ft)
+        advisory.status = Advisory.STATUS_STALE
+        age = time.monotonic() - self.last_state_time
+        advisory.status_detail = f"no state for {age:.2f} s (stale_timeout_s = {self.stale_timeout_s:g} s)"
+        with self.lock:
+            advisory.plan_status, advisory.plan_detail = self.plan_status, self.plan_detail
+        advisory.header.stamp = self.get_clock().now().to_msg()
+        self.advisory_publisher.publish(advisory)
+
+    def publish_health(self, level: str | None = None, text: str | None = None) -> None:
+        if level is None:
+            stale = self.last_state_time is not None and time.monotonic() - self.last_state_time > self.stale_timeout_s
+            level, text = (("stale", "no aircraft state") if stale else
+                           ("ok", "advising") if self.plan is not None else ("warn", "planning"))
+        with self.lock:
+            values = {"plan_status": self.plan_status, "plan_detail": self.plan_detail,
+                      "weight_lb": self.params.weight_lb, "runway_available_ft": self.runway_available_ft}
+        self.diagnostics_publisher.publish(conversion.diagnostics_message(
+            self.get_clock().now().to_msg(), "tiltrotor_advisor: advisor", level, text, values))
+
+    def destroy_node(self):
+        self.running = False
+        self.planner.close()
+        return super().destroy_node()
+
+
+def main(args=None) -> None:
+    sys.setswitchinterval(0.001)  # the planner listener thread never holds the state callback up for long
+    rclpy.init(args=args)
+    try:
+        node = AdvisorNode()
+    except ParameterError as error:
+        print(f"advisor_node: {error}", flush=True)
+        rclpy.try_shutdown()
+        raise SystemExit(2)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

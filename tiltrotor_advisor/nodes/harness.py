@@ -1,0 +1,81 @@
+"""Running nodes as separate processes over real DDS on loopback, and watching their topics: for the tests,
+the benchmarks and anyone probing a running system from Python."""
+
+from __future__ import annotations
+
+import os
+import random
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+from ..demo import node_command, stop
+
+
+def private_environment() -> dict:
+    """Localhost-only discovery on a domain of this test run's own (set before rclpy.init)."""
+    domain = str(random.randint(100, 230))
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ["ROS_DOMAIN_ID"] = domain
+    return dict(os.environ, PYTHONUNBUFFERED="1")
+
+
+def start_node(node: str, parameters: dict, log: Path, environment: dict) -> subprocess.Popen:
+    stream = Path(log).open("w")
+    return subprocess.Popen(node_command(node, parameters), stdout=stream, stderr=subprocess.STDOUT, env=environment)
+
+
+class Collector:
+    """An in-process rclpy node that records what arrives on the given topics, spun in a thread."""
+
+    def __init__(self, name: str, subscriptions: dict, publishers: dict | None = None):
+        self.node = rclpy.create_node(name)
+        self.messages = {topic: [] for topic in subscriptions}
+        self.lock = threading.Lock()
+        for topic, (message_type, qos) in subscriptions.items():
+            self.node.create_subscription(message_type, topic, lambda m, t=topic: self._store(t, m), qos)
+        self.publishers = {topic: self.node.create_publisher(message_type, topic, qos)
+                           for topic, (message_type, qos) in (publishers or {}).items()}
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _store(self, topic, message):
+        with self.lock:
+            self.messages[topic].append((time.monotonic(), time.time_ns(), message))
+
+    def received(self, topic) -> list:
+        with self.lock:
+            return [m for _, _, m in self.messages[topic]]
+
+    def received_with_times(self, topic) -> list:
+        """(monotonic s, wall-clock ns, message) of each message on ``topic`` as it arrived."""
+        with self.lock:
+            return list(self.messages[topic])
+
+    def wait_for(self, topic, condition=lambda m: True, timeout_s: float = 30.0, after: int = 0):
+        """The first message on ``topic`` (from index ``after``) meeting ``condition``; AssertionError on timeout."""
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            for message in self.received(topic)[after:]:
+                if condition(message):
+                    return message
+            time.sleep(0.01)
+        raise AssertionError(f"nothing on {topic} met the condition within {timeout_s:g} s "
+                             f"({len(self.received(topic))} messages)")
+
+    def publish(self, topic, message):
+        self.publishers[topic].publish(message)
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+
+def stop_process(process: subprocess.Popen, timeout_s: float = 15.0) -> int:
+    return stop(process, timeout_s)

@@ -1,0 +1,179 @@
+"""The recorder node: this package's topics into an MCAP bag, as `ros2 bag record -s mcap` would record them.
+
+    recorder_node [--ros-args -p bag_name:=NAME -p bag_folder:=DIR -p topics:="['/tiltrotor/state']"
+                   -p chunk_size_bytes:=N -p compression:=zstd|lz4|none]
+
+Topics are found as their publishers appear (every 0.1 s) and subscribed raw,
+so the CDR bytes go into the bag untouched, with the QoS their publishers
+offer, adapted as rosbag2 adapts it: reliable and transient-local when every
+publisher is, so the latched reference trajectories published before the
+recorder started are recorded too. SIGINT or SIGTERM closes the bag and exits
+0; an unwritable bag folder exits 2 before anything is subscribed; a failed
+write (disk full) exits 1, keeping the chunks already finished.
+"""
+
+import importlib
+import signal
+import sys
+from datetime import datetime, timezone
+from pathlib import Path
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import uninstall_signal_handlers
+
+from tiltrotor_advisor.bag_writer import DEFAULT_CHUNK_SIZE_BYTES, BagError, BagWriteError, BagWriter, OfferedQos
+
+PACKAGE_TOPIC_PREFIX = "/tiltrotor/"
+PACKAGE_TOPICS = ("/diagnostics",)
+DISCOVERY_PERIOD_S = 0.1  # rosbag2's topic polling interval
+QUEUE_DEPTH = 1000  # 20 s of the 50 Hz state: a recorder stalled by a slow disk catches up instead of dropping
+EXIT_WRITE_FAILED = 1
+EXIT_BAG_UNWRITABLE = 2
+
+
+def offered_qos(profile):
+    """An rclpy QoSProfile (from publisher discovery) as the bag records it."""
+    return OfferedQos(
+        history=profile.history.name.lower(),
+        depth=profile.depth,
+        reliability=profile.reliability.name.lower(),
+        durability=profile.durability.name.lower(),
+        deadline_ns=profile.deadline.nanoseconds,
+        lifespan_ns=profile.lifespan.nanoseconds,
+        liveliness=profile.liveliness.name.lower(),
+        liveliness_lease_duration_ns=profile.liveliness_lease_duration.nanoseconds,
+        avoid_ros_namespace_conventions=profile.avoid_ros_namespace_conventions,
+    )
+
+
+def requested_qos(offers):
+    """rosbag2's request: reliable if every publisher offers it, transient-local likewise."""
+    reliable = all(offer.reliability == ReliabilityPolicy.RELIABLE for offer in offers)
+    latched = all(offer.durability == DurabilityPolicy.TRANSIENT_LOCAL for offer in offers)
+    return QoSProfile(
+        depth=QUEUE_DEPTH,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+def message_class(type_name):
+    package, interface, name = type_name.split("/")
+    return getattr(importlib.import_module(f"{package}.{interface}"), name)
+
+
+class Recorder(Node):
+
+    def __init__(self):
+        super().__init__("recorder")
+        utc_now = datetime.now(timezone.utc).strftime("%Y_%m_%d-%H_%M_%S")
+        bag_name = self.declare_parameter("bag_name", "", ParameterDescriptor(
+            description="bag folder name (default tiltrotor_<UTC date-time>)")).value or f"tiltrotor_{utc_now}"
+        bag_folder = self.declare_parameter("bag_folder", "bags", ParameterDescriptor(
+            description="where bags are created: <bag_folder>/<bag_name>/<bag_name>_0.mcap")).value
+        self.topic_names = self.declare_parameter("topics", Parameter.Type.STRING_ARRAY, ParameterDescriptor(
+            description="topics to record (default: every /tiltrotor/ topic and /diagnostics)")).value or []
+        chunk_size_bytes = self.declare_parameter("chunk_size_bytes", DEFAULT_CHUNK_SIZE_BYTES, ParameterDescriptor(
+            description="MCAP chunk size before compression; a killed recorder loses at most one chunk")).value
+        compression = self.declare_parameter("compression", "zstd", ParameterDescriptor(
+            description="chunk compression: zstd, lz4 or none")).value
+
+        self.ignored = set()
+        self.create_timer(DISCOVERY_PERIOD_S, self.discover_topics)
+        # last, so that once the bag exists only spin() remains, whose end closes it
+        self.bag = BagWriter(Path(bag_folder) / bag_name, chunk_size_bytes=chunk_size_bytes, compression=compression)
+        self.get_logger().info(f"recording to {self.bag.mcap_path}")
+
+    def wanted(self, topic):
+        if self.topic_names:
+            return topic in self.topic_names
+        return topic.startswith(PACKAGE_TOPIC_PREFIX) or topic in PACKAGE_TOPICS
+
+    def discover_topics(self):
+        try:
+            for topic, type_names in self.get_topic_names_and_types():
+                if topic in self.bag.topics or topic in self.ignored or not self.wanted(topic):
+                    continue
+                publishers = self.get_publishers_info_by_topic(topic)
+                if publishers:
+                    self.record(topic, type_names[0], [publisher.qos_profile for publisher in publishers])
+        except _rclpy.RCLError:
+            if self.context.ok():
+                raise  # not a SIGINT or SIGTERM shutting the context down under this graph query
+
+    def record(self, topic, type_name, offers):
+        try:
+            message_type = message_class(type_name)
+            self.bag.add_topic(topic, type_name, [offered_qos(offer) for offer in offers])
+        except BagWriteError:
+            raise
+        except (BagError, ImportError, AttributeError, ValueError) as error:
+            self.get_logger().error(f"not recording {topic} ({type_name}): {error}")
+            self.ignored.add(topic)
+            return
+        qos = requested_qos(offers)
+
+        def write(cdr, info):
+            self.bag.write(topic, cdr, self.get_clock().now().nanoseconds, info["source_timestamp"])
+
+        self.create_subscription(message_type, topic, write, qos, raw=True)
+        self.get_logger().info(f"recording {topic} ({type_name}, {qos.reliability.name.lower()}, "
+                               f"{qos.durability.name.lower()})")
+
+
+def close_bag(recorder):
+    """Close the bag whatever ended the recording; EXIT_WRITE_FAILED if its last writes failed."""
+    uninstall_signal_handlers()  # a second Ctrl-C must not cut the bag's index short
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    exit_code = 0
+    try:
+        summary = recorder.bag.close()
+    except BagWriteError as error:
+        print(f"recorder: {error}", file=sys.stderr)
+        summary, exit_code = recorder.bag.summary, EXIT_WRITE_FAILED
+    print(f"recorder: bag {summary}", flush=True)
+    recorder.destroy_node()
+    rclpy.try_shutdown()
+    return exit_code
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    executor = SingleThreadedExecutor()  # made before the bag: once the bag exists, a signal only ends spin()
+    try:
+        recorder = Recorder()
+    except (BagError, ValueError) as error:  # the bag cannot be created, or a parameter is wrong
+        print(f"recorder: {error}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return EXIT_BAG_UNWRITABLE
+    except _rclpy.RCLError:
+        if rclpy.ok():
+            raise
+        return 0  # stopped by a signal before the bag was created
+
+    exit_code = 0
+    try:
+        executor.add_node(recorder)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except BagWriteError as error:
+        print(f"recorder: {error}", file=sys.stderr)
+        exit_code = EXIT_WRITE_FAILED
+    except _rclpy.RCLError:
+        if rclpy.ok():
+            raise  # a real error, not a signal's shutdown racing a graph query
+    finally:
+        exit_code = close_bag(recorder) or exit_code
+    return exit_code
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,158 @@
+"""The simulator node: flies the short takeoff with the core's model and publishes the state at 50 Hz.
+
+Before brake release it waits (``wait_for_plan_s``) until the advisor has
+published its CTO and RTO references and ``wait_for_subscribers``
+subscriptions match its state topic, so that the whole takeoff is advised
+and recorded.
+It injects the engine failure given by parameter, takes the advisor's
+decision (needed for a failure on the ground roll) and, after the pilot
+delay, flies the active reference it receives (flight_simulation.py holds
+the feedback law).  When the takeoff is over (climb-out or stopped) it
+publishes for ``hold_after_done_s`` more and, with ``exit_when_done``, exits.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
+
+from ..flight_simulation import FailureTrigger, TakeoffSimulation
+from ..parameters import ParameterError, Parameters
+from ..takeoff import TakeoffProcedure
+from . import conversion
+from .advisor import LATCHED, STREAM
+
+
+def _range(low: float, high: float) -> dict:
+    return {"floating_point_range": [FloatingPointRange(from_value=low, to_value=high)]}
+
+
+class SimulatorNode(Node):
+
+    def __init__(self):
+        super().__init__("tiltrotor_simulator")
+        declare = self.declare_parameter
+        declare("weight_lb", 14000.0, ParameterDescriptor(description="gross weight (lb)", **_range(10000.0, 16000.0)))
+        declare("governor", "off", ParameterDescriptor(description="rotor governor after the pilot delay: off or on"))
+        declare("model_parameters", [""], ParameterDescriptor(
+            description="model parameters as NAME=VALUE (any name of `tiltrotor params`)"))
+        declare("liftoff_speed_kn", 40.0, ParameterDescriptor(description="lift-off speed V_L (kn)",
+                                                              **_range(20.0, 80.0)))
+        declare("climb_angle_deg", 8.0, ParameterDescriptor(description="climb angle (deg)", **_range(2.0, 20.0)))
+        declare("acceleration_g", 0.2, ParameterDescriptor(description="acceleration (g)", **_range(0.05, 0.5)))
+        declare("failure_time_s", -1.0, ParameterDescriptor(
+            description="engine failure this long after brake release (s); negative: not by time"))
+        declare("failure_height_ft", -1.0, ParameterDescriptor(
+            description="engine failure when the climb reaches this height (ft, 0 = at lift-off); negative: not by "
+                        "height"))
+        declare("failure_distance_ft", -1.0, ParameterDescriptor(
+            description="engine failure at this distance from brake release (ft); negative: not by distance"))
+        declare("failed_engine", 1, ParameterDescriptor(
+            description="which engine fails: 0 left, 1 right", integer_range=[IntegerRange(from_value=0, to_value=1,
+                                                                                            step=1)]))
+        declare("rate_hz", 50.0, ParameterDescriptor(description="state publishing rate in simulated time (Hz)",
+                                                     **_range(1.0, 1000.0)))
+        declare("real_time_factor", 1.0, ParameterDescriptor(
+            description="simulated seconds per wall-clock second (>1: faster than real time)", **_range(0.01, 100.0)))
+        declare("wait_for_plan_s", 120.0, ParameterDescriptor(
+            description="wait up to this long for the advisor's CTO and RTO references before brake release "
+                        "(0: do not wait)", **_range(0.0, 3600.0)))
+        declare("wait_for_subscribers", 1, ParameterDescriptor(
+            description="before brake release, also wait (within wait_for_plan_s) until this many subscriptions "
+                        "match the state topic (the advisor, and a recorder), so no state is lost to discovery",
+            integer_range=[IntegerRange(from_value=0, to_value=100, step=1)]))
+        declare("hold_after_done_s", 0.5, ParameterDescriptor(
+            description="keep publishing this long (simulated) after the takeoff is over", **_range(0.0, 60.0)))
+        declare("exit_when_done", True, ParameterDescriptor(description="exit once the takeoff is over"))
+        declare("state_topic", "/tiltrotor/state", ParameterDescriptor(description="AircraftState output"))
+        declare("advisory_topic", "/tiltrotor/advisory", ParameterDescriptor(description="Advisory input"))
+        declare("reference_prefix", "/tiltrotor/reference",
+                ParameterDescriptor(description="prefix of the reference topics (cto, rto, active)"))
+        value = lambda name: self.get_parameter(name).value  # noqa: E731
+        assignments = [a for a in value("model_parameters") if a]
+        params = Parameters().with_values(weight_lb=value("weight_lb")).with_assignments(assignments).validate()
+        procedure = TakeoffProcedure(liftoff_speed_kn=value("liftoff_speed_kn"),
+                                     climb_angle_deg=value("climb_angle_deg"),
+                                     acceleration_g=value("acceleration_g")).validate()
+        triggers = {name: value(f"failure_{name}") for name in ("time_s", "height_ft", "distance_ft")}
+        chosen = {name: v for name, v in triggers.items() if v >= 0.0}
+        if len(chosen) > 1:
+            raise ParameterError(f"give at most one failure trigger, got {chosen}")
+        failure = FailureTrigger(**chosen, engine=value("failed_engine")) if chosen else None
+        self.simulation = TakeoffSimulation(params, procedure, failure, value("governor"))
+        self.dt_s = 1.0 / value("rate_hz")
+        self.hold_after_done_s = value("hold_after_done_s")
+        self.exit_when_done = value("exit_when_done")
+        self.wait_until = time.monotonic() + value("wait_for_plan_s")
+        self.wait_for_subscribers = value("wait_for_subscribers")
+        self.references_seen = set()
+        self.done_at = None
+        self.released = False  # brakes released: the advisor has answered a state
+        self.finished = False
+        prefix = value("reference_prefix").rstrip("/")
+        self.publisher = self.create_publisher(AircraftState, value("state_topic"), STREAM)
+        self.create_subscription(Advisory, value("advisory_topic"), self.on_advisory, STREAM)
+        self.create_subscription(ReferenceTrajectory, f"{prefix}/active", self.on_active, LATCHED)
+        for kind in ("cto", "rto"):
+            self.create_subscription(ReferenceTrajectory, f"{prefix}/{kind}",
+                                     lambda message, kind=kind: self.references_seen.add(kind), LATCHED)
+        self.timer = self.create_timer(self.dt_s / value("real_time_factor"), self.tick)
+        self.get_logger().info(f"simulator: {params.weight_lb:g} lb, failure {failure or 'none'}")
+
+    def on_advisory(self, message: Advisory) -> None:
+        if message.status == Advisory.STATUS_OK and message.state_time_s == 0.0:
+            self.released = True
+        # the advice "if an engine fails now" is what the pilot acts on at the failure (on the ground roll)
+        if message.status == Advisory.STATUS_OK:
+            self.simulation.set_decision(conversion.ACTION_NAMES[message.action])
+
+    def on_active(self, message: ReferenceTrajectory) -> None:
+        self.simulation.set_reference(conversion.reference_from_message(message))
+
+    def tick(self) -> None:
+        if self.finished:
+            return
+        ready = (len(self.references_seen) == 2 and
+                 self.publisher.get_subscription_count() >= self.wait_for_subscribers)
+        if not ready and time.monotonic() < self.wait_until:
+            return  # holding the brakes until the advisor has its plan and every listener is matched
+        if not self.released and time.monotonic() < self.wait_until:
+            # standing at brake release until the advisor answers a state: its subscription is live both ways
+            self.publisher.publish(conversion.state_message(self.simulation.state, self.get_clock().now().to_msg()))
+            return
+        self.released = True
+        state = self.simulation.step(self.dt_s)
+        self.publisher.publish(conversion.state_message(state, self.get_clock().now().to_msg()))
+        if state.done and self.done_at is None:
+            self.done_at = 0
+            self.get_logger().info(f"takeoff over: {state.phase} at {state.state[6]:.0f} ft, t = {state.time_s:.2f} s")
+        elif self.done_at is not None:  # a finished simulation stands still: count the ticks
+            self.done_at += 1
+            self.finished = self.done_at * self.dt_s >= self.hold_after_done_s
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args)
+    try:
+        node = SimulatorNode()
+    except ParameterError as error:
+        print(f"simulator_node: {error}", flush=True)
+        rclpy.try_shutdown()
+        raise SystemExit(2)
+    try:
+        while rclpy.ok() and not (node.finished and node.exit_when_done):
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()
