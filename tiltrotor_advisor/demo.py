@@ -59,7 +59,7 @@ def stop(process: subprocess.Popen, timeout_s: float = 15.0) -> int:
 
 def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0, runway_available_ft: float = 1000.0,
              bag_folder: Path = Path("bags"), bag_name: str | None = None, log_folder: Path = Path("out/demo/logs"),
-             real_time_factor: float = 1.0, domain_id: int | None = None, timeout_s: float = 600.0,
+             real_time_factor: float = 1.0, domain_id: int | None = None, timeout_s: float = 1200.0,
              model_parameters: list[str] = (), failure_distance_ft: float | None = None, progress=print) -> dict:
     """Run the scenario; returns {bag, exit_codes, logs, domain_id}.  Raises RuntimeError if a node fails."""
     bag_name = bag_name or "demo_" + datetime.now(timezone.utc).strftime("%Y%m%d_%H%M%S")
@@ -75,6 +75,7 @@ def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0,
         "advisor": {"weight_lb": float(weight_lb), "runway_available_ft": float(runway_available_ft), **model},
         "simulator": {"weight_lb": float(weight_lb), "real_time_factor": float(real_time_factor), **failure,
                       "wait_for_subscribers": 2,  # the advisor and the recorder
+                      "wait_for_plan_s": 900.0,  # a first start on a machine compiles the model and plans: ~1 min
                       **model},
     }
     processes, logs = {}, {}

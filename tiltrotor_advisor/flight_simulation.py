@@ -18,7 +18,7 @@ Phases (``SimulatedState.phase``) and how each is flown:
   sets thrust and the power decays by (18) from the power before the
   failure.  In the air the state at the failure is the augmented trim at the
   failure speed (as takeoff.initial_condition) and the DAE integrated is
-  takeoff.py's own (the oracle of ``_delay_integrator``, thrust the algebraic
+  takeoff.py's own (``takeoff.pilot_delay_dae``, thrust the algebraic
   variable), stepped by RK4 with the thrust solved by Newton at every stage.
   A failure on the ground roll is handled as decision_point.py models it:
   with the decision "continue" the aircraft lifts off at once at the failure
@@ -95,7 +95,7 @@ from .dynamics import model
 from .optimal_takeoff import CTO_CLIMB_RATE_FPM, GOVERNOR_BOUNDS, KINDS
 from .parameters import GRAVITY_FT_S2, HP_TO_FT_LB_S, KNOT_TO_FT_S, ParameterError, Parameters
 from .rotor import power_available
-from .takeoff import TakeoffProcedure, _delay_integrator
+from .takeoff import TakeoffProcedure, pilot_delay_dae
 from .trim import TrimError, trim, trim_unknowns
 
 PHASES = ("ground_roll", "climb", "pilot_delay", "continued_takeoff", "rejected_takeoff", "braking", "climb_out",
@@ -203,12 +203,12 @@ def _flight_step() -> ca.Function:
 
 @lru_cache(maxsize=None)
 def _delay_step() -> ca.Function:
-    """RK4 of takeoff.py's pilot-delay DAE (its IDAS integrator's oracle), thrust by Newton at each stage.
+    """RK4 of takeoff.py's pilot-delay DAE (the one its IDAS integrator integrates), thrust by Newton at each stage.
 
     (x0, z0 guess, time since failure at the start, duration, p = [stick, nacelle, P before hp, parameters])
     -> (x1, z1) with z = thrust / (W/2).
     """
-    oracle = _delay_integrator(1.0).oracle()  # the DAE does not depend on the duration the integrator has
+    oracle = pilot_delay_dae()
     n_p = oracle.size1_in(oracle.index_in("p"))
     t, x, z, p = ca.SX.sym("t"), ca.SX.sym("x", 7), ca.SX.sym("z"), ca.SX.sym("p", n_p)
     residual = ca.Function("governor_residual", [z, ca.vertcat(t, x, p)], [oracle(t=t, x=x, z=z, p=p)["alg"]])

@@ -83,8 +83,12 @@ def failure_point(procedure: TakeoffProcedure) -> tuple[float, float, float, flo
 
 
 @lru_cache(maxsize=None)
-def _delay_integrator(duration_s: float):
-    """IDAS over the pilot delay: x = state, z = thrust / (W/2), p = [stick, nacelle, P_AEO, parameters]."""
+def pilot_delay_dae() -> ca.Function:
+    """The pilot-delay DAE: (t since failure, x = state, z = thrust / (W/2), p = [stick, nacelle, P before hp,
+    parameters]) -> (ode, alg), stick and nacelle frozen, power by (18), thrust by the governor law (48).
+
+    Integrated by IDAS below and stepped by the simulator (flight_simulation.py).
+    """
     m = model()
     p, p_vector = m.parameters, m.parameter_vector
     x = ca.SX.sym("x", 7)
@@ -96,8 +100,18 @@ def _delay_integrator(duration_s: float):
     motion = equations_of_motion(x, ca.vertcat(thrust, fixed[0], fixed[1]), p_available, p)
     omega0 = p.rotor_speed_rad_s
     governor = (motion.derivative[4] + p.governor_gain * (x[4] - omega0)) / omega0  # eq. (48), made 1/s-free
-    dae = {"x": x, "z": thrust_share, "p": ca.vertcat(fixed, p_vector), "t": t, "ode": motion.derivative,
-           "alg": governor}
+    all_p = ca.vertcat(fixed, p_vector)
+    return ca.Function("pilot_delay_dae", [t, x, thrust_share, all_p], [motion.derivative, governor],
+                       ["t", "x", "z", "p"], ["ode", "alg"])
+
+
+@lru_cache(maxsize=None)
+def _delay_integrator(duration_s: float):
+    """IDAS over the pilot delay of pilot_delay_dae()."""
+    f = pilot_delay_dae()
+    t, x, z, p = ca.SX.sym("t"), ca.SX.sym("x", 7), ca.SX.sym("z"), ca.SX.sym("p", f.size1_in(3))
+    ode, alg = f(t, x, z, p)
+    dae = {"x": x, "z": z, "p": p, "t": t, "ode": ode, "alg": alg}
     grid = list(np.linspace(0.0, duration_s, 21)[1:]) if duration_s > 0 else []
     return ca.integrator("pilot_delay", "idas", dae, 0.0, grid, {"abstol": 1e-10, "reltol": 1e-10,
                                                                   "calc_ic": True})

@@ -111,11 +111,7 @@ class DecisionPlan:
 
     def reference(self, index: int, problem: str) -> dict:
         """The trajectory for a failure at analysed point ``index`` (status, runway, arrays)."""
-        entry = self.curve[index]
-        solved = entry[problem]
-        return {"kind": problem, "status": solved["status"], "runway_required_ft": solved["runway_ft"],
-                "failure_distance_ft": entry["failure_distance_ft"], "failure_height_ft": entry["height_ft"],
-                "failure_speed_kn": entry["speed_kn"], "trajectory": solved.get("trajectory"), "index": index}
+        return {**reference_of(self.curve[index], problem), "index": index}
 
     def summary(self) -> dict:
         """What the node needs (no warm starts): picklable and JSON-ready."""
@@ -125,6 +121,14 @@ class DecisionPlan:
         return {"key": self.key, "governor": self.governor, "weight_lb": self.params.weight_lb,
                 "procedure": asdict(self.procedure), "decision": self.decision, "curve": curve,
                 "compute_time_s": self.compute_time_s, "from_cache": self.from_cache}
+
+
+def reference_of(entry: dict, problem: str) -> dict:
+    """The CTO or RTO of one entry of the plan's curve as a reference: status, runway, the failure, arrays."""
+    solved = entry[problem]
+    return {"kind": problem, "status": solved["status"], "runway_required_ft": solved["runway_ft"],
+            "failure_distance_ft": entry["failure_distance_ft"], "failure_height_ft": entry["height_ft"],
+            "failure_speed_kn": entry["speed_kn"], "trajectory": solved.get("trajectory")}
 
 
 def plan_key(params: Parameters, procedure: TakeoffProcedure, governor: str) -> str:

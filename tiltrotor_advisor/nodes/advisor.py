@@ -21,25 +21,20 @@ import threading
 import time
 
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Path
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
-from ..parameters import ParameterError, Parameters
 from ..planner_process import PlannerProcess
-from ..takeoff import TakeoffProcedure
-from ..takeoff_advisory import (CONTINUE, ReplanRequest, ReplanResult, advise, invalid_fields)
+from ..takeoff_advisory import CONTINUE, ReplanRequest, ReplanResult, advise, invalid_fields, reference_of
 from . import conversion
+from .declared import declare_model, float_range, make_node
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 STREAM = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-
-
-def _range(low: float, high: float) -> dict:
-    return {"floating_point_range": [FloatingPointRange(from_value=low, to_value=high)]}
 
 
 class AdvisorNode(Node):
@@ -47,43 +42,26 @@ class AdvisorNode(Node):
     def __init__(self):
         super().__init__("tiltrotor_advisor")
         declare = self.declare_parameter
-        declare("weight_lb", 14000.0, ParameterDescriptor(description="gross weight (lb)", **_range(10000.0, 16000.0)))
+        self.params, self.procedure, self.governor = declare_model(self)
         declare("runway_available_ft", 1000.0,
-                ParameterDescriptor(description="runway available (ft)", **_range(1.0, 100000.0)))
-        declare("governor", "off", ParameterDescriptor(description="rotor governor after the pilot delay: off or on"))
-        declare("model_parameters", [""], ParameterDescriptor(
-            description="model parameters as NAME=VALUE (any name of `tiltrotor params`), e.g. k_ind=1.2"))
-        declare("liftoff_speed_kn", 40.0, ParameterDescriptor(description="procedure lift-off speed V_L (kn)",
-                                                              **_range(20.0, 80.0)))
-        declare("climb_angle_deg", 8.0, ParameterDescriptor(description="procedure climb angle (deg)",
-                                                            **_range(2.0, 20.0)))
-        declare("acceleration_g", 0.2, ParameterDescriptor(description="procedure acceleration (g)",
-                                                           **_range(0.05, 0.5)))
+                ParameterDescriptor(description="runway available (ft)", **float_range(1.0, 100000.0)))
         declare("state_topic", "/tiltrotor/state", ParameterDescriptor(description="AircraftState input"))
         declare("advisory_topic", "/tiltrotor/advisory", ParameterDescriptor(description="Advisory output"))
         declare("reference_prefix", "/tiltrotor/reference",
                 ParameterDescriptor(description="prefix of the cto, rto, active (and *_path) reference topics"))
         declare("diagnostics_topic", "/diagnostics", ParameterDescriptor(description="DiagnosticArray output"))
         declare("stale_timeout_s", 0.2, ParameterDescriptor(description="no state for this long: status STALE",
-                                                            **_range(0.01, 10.0)))
+                                                            **float_range(0.01, 10.0)))
         declare("replan_timeout_s", 0.8, ParameterDescriptor(
             description="a re-plan not back in this time is replaced by the precomputed plan (keep it under the "
-                        "pilot delay)", **_range(0.0001, 10.0)))
+                        "pilot delay)", **float_range(0.0001, 10.0)))
         declare("replan_max_iterations", 100, ParameterDescriptor(
             description="IPOPT iteration cap of the re-plan",
             integer_range=[IntegerRange(from_value=1, to_value=3000, step=1)]))
         declare("test_replan_delay_s", 0.0, ParameterDescriptor(
             description="extra seconds added to each re-plan: only for testing the too-late fallback",
-            **_range(0.0, 60.0)))
+            **float_range(0.0, 60.0)))
         value = lambda name: self.get_parameter(name).value  # noqa: E731
-        assignments = [a for a in value("model_parameters") if a]
-        self.params = Parameters().with_values(weight_lb=value("weight_lb")).with_assignments(assignments).validate()
-        self.procedure = TakeoffProcedure(liftoff_speed_kn=value("liftoff_speed_kn"),
-                                          climb_angle_deg=value("climb_angle_deg"),
-                                          acceleration_g=value("acceleration_g")).validate()
-        self.governor = value("governor")
-        if self.governor not in ("off", "on"):
-            raise ParameterError(f"governor = {self.governor!r} is not one of off, on")
         self.runway_available_ft = value("runway_available_ft")
         self.stale_timeout_s = value("stale_timeout_s")
         self.replan_timeout_s = value("replan_timeout_s")
@@ -218,11 +196,13 @@ class AdvisorNode(Node):
                 self.plan = payload
                 decision = payload["decision"]
                 tdp = decision["tdp"] or {}
+                required = decision["field_length_required_ft"]
                 with self.lock:
                     self.plan_status = Advisory.PLAN_PRECOMPUTED
                     self.plan_detail = (f"decision plan {'read from the cache' if payload['from_cache'] else 'computed'}"
                                         f" ({payload['compute_time_s']:.1f} s); TDP at {tdp.get('distance_ft', math.nan):.0f}"
-                                        f" ft, field length required {decision['field_length_required_ft']:.0f} ft")
+                                        " ft, field length required "
+                                        + (f"{required:.0f} ft" if required is not None else "none (no TDP works)"))
                 self.get_logger().info(self.plan_detail)
                 self.published_index = 0
                 self._publish_precomputed(0)  # for a failure at brake release, until states arrive
@@ -270,9 +250,7 @@ class AdvisorNode(Node):
         index = min(range(len(plan["curve"])), key=lambda i: abs(plan["curve"][i]["failure_distance_ft"] -
                                                                   request.state[6]))
         entry = plan["curve"][index]
-        reference = {"kind": kind, "status": entry[kind]["status"], "runway_required_ft": entry[kind]["runway_ft"],
-                     "failure_distance_ft": entry["failure_distance_ft"], "failure_height_ft": entry["height_ft"],
-                     "failure_speed_kn": entry["speed_kn"], "trajectory": entry[kind].get("trajectory")}
+        reference = reference_of(entry, kind)
         self._publish_active(reference, "fallback", request.time_s + self.params.pilot_delay_s)
         with self.lock:
             self.plan_status = Advisory.PLAN_FALLBACK
@@ -286,9 +264,7 @@ class AdvisorNode(Node):
         entry = self.plan["curve"][index]
         stamp = self.get_clock().now().to_msg()
         for kind in ("cto", "rto"):
-            reference = {"kind": kind, "status": entry[kind]["status"], "runway_required_ft": entry[kind]["runway_ft"],
-                         "failure_distance_ft": entry["failure_distance_ft"], "failure_height_ft": entry["height_ft"],
-                         "failure_speed_kn": entry["speed_kn"], "trajectory": entry[kind].get("trajectory")}
+            reference = reference_of(entry, kind)
             self.reference_publishers[kind].publish(
                 conversion.reference_message(reference, stamp, "precomputed", False, math.nan))
             self.path_publishers[kind].publish(conversion.path_message(reference, stamp))
@@ -335,12 +311,7 @@ class AdvisorNode(Node):
 def main(args=None) -> None:
     sys.setswitchinterval(0.001)  # the planner listener thread never holds the state callback up for long
     rclpy.init(args=args)
-    try:
-        node = AdvisorNode()
-    except ParameterError as error:
-        print(f"advisor_node: {error}", flush=True)
-        rclpy.try_shutdown()
-        raise SystemExit(2)
+    node = make_node(AdvisorNode, "advisor_node")
     try:
         rclpy.spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):

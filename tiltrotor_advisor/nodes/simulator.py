@@ -13,23 +13,18 @@ publishes for ``hold_after_done_s`` more and, with ``exit_when_done``, exits.
 
 from __future__ import annotations
 
-import math
 import time
 
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
 from ..flight_simulation import FailureTrigger, TakeoffSimulation
-from ..parameters import ParameterError, Parameters
-from ..takeoff import TakeoffProcedure
+from ..parameters import ParameterError
 from . import conversion
 from .advisor import LATCHED, STREAM
-
-
-def _range(low: float, high: float) -> dict:
-    return {"floating_point_range": [FloatingPointRange(from_value=low, to_value=high)]}
+from .declared import declare_model, float_range, make_node
 
 
 class SimulatorNode(Node):
@@ -37,14 +32,7 @@ class SimulatorNode(Node):
     def __init__(self):
         super().__init__("tiltrotor_simulator")
         declare = self.declare_parameter
-        declare("weight_lb", 14000.0, ParameterDescriptor(description="gross weight (lb)", **_range(10000.0, 16000.0)))
-        declare("governor", "off", ParameterDescriptor(description="rotor governor after the pilot delay: off or on"))
-        declare("model_parameters", [""], ParameterDescriptor(
-            description="model parameters as NAME=VALUE (any name of `tiltrotor params`)"))
-        declare("liftoff_speed_kn", 40.0, ParameterDescriptor(description="lift-off speed V_L (kn)",
-                                                              **_range(20.0, 80.0)))
-        declare("climb_angle_deg", 8.0, ParameterDescriptor(description="climb angle (deg)", **_range(2.0, 20.0)))
-        declare("acceleration_g", 0.2, ParameterDescriptor(description="acceleration (g)", **_range(0.05, 0.5)))
+        params, procedure, governor = declare_model(self)
         declare("failure_time_s", -1.0, ParameterDescriptor(
             description="engine failure this long after brake release (s); negative: not by time"))
         declare("failure_height_ft", -1.0, ParameterDescriptor(
@@ -56,35 +44,30 @@ class SimulatorNode(Node):
             description="which engine fails: 0 left, 1 right", integer_range=[IntegerRange(from_value=0, to_value=1,
                                                                                             step=1)]))
         declare("rate_hz", 50.0, ParameterDescriptor(description="state publishing rate in simulated time (Hz)",
-                                                     **_range(1.0, 1000.0)))
+                                                     **float_range(1.0, 1000.0)))
         declare("real_time_factor", 1.0, ParameterDescriptor(
-            description="simulated seconds per wall-clock second (>1: faster than real time)", **_range(0.01, 100.0)))
+            description="simulated seconds per wall-clock second (>1: faster than real time)", **float_range(0.01, 100.0)))
         declare("wait_for_plan_s", 120.0, ParameterDescriptor(
             description="wait up to this long for the advisor's CTO and RTO references before brake release "
-                        "(0: do not wait)", **_range(0.0, 3600.0)))
+                        "(0: do not wait)", **float_range(0.0, 3600.0)))
         declare("wait_for_subscribers", 1, ParameterDescriptor(
             description="before brake release, also wait (within wait_for_plan_s) until this many subscriptions "
                         "match the state topic (the advisor, and a recorder), so no state is lost to discovery",
             integer_range=[IntegerRange(from_value=0, to_value=100, step=1)]))
         declare("hold_after_done_s", 0.5, ParameterDescriptor(
-            description="keep publishing this long (simulated) after the takeoff is over", **_range(0.0, 60.0)))
+            description="keep publishing this long (simulated) after the takeoff is over", **float_range(0.0, 60.0)))
         declare("exit_when_done", True, ParameterDescriptor(description="exit once the takeoff is over"))
         declare("state_topic", "/tiltrotor/state", ParameterDescriptor(description="AircraftState output"))
         declare("advisory_topic", "/tiltrotor/advisory", ParameterDescriptor(description="Advisory input"))
         declare("reference_prefix", "/tiltrotor/reference",
                 ParameterDescriptor(description="prefix of the reference topics (cto, rto, active)"))
         value = lambda name: self.get_parameter(name).value  # noqa: E731
-        assignments = [a for a in value("model_parameters") if a]
-        params = Parameters().with_values(weight_lb=value("weight_lb")).with_assignments(assignments).validate()
-        procedure = TakeoffProcedure(liftoff_speed_kn=value("liftoff_speed_kn"),
-                                     climb_angle_deg=value("climb_angle_deg"),
-                                     acceleration_g=value("acceleration_g")).validate()
         triggers = {name: value(f"failure_{name}") for name in ("time_s", "height_ft", "distance_ft")}
         chosen = {name: v for name, v in triggers.items() if v >= 0.0}
         if len(chosen) > 1:
             raise ParameterError(f"give at most one failure trigger, got {chosen}")
         failure = FailureTrigger(**chosen, engine=value("failed_engine")) if chosen else None
-        self.simulation = TakeoffSimulation(params, procedure, failure, value("governor"))
+        self.simulation = TakeoffSimulation(params, procedure, failure, governor)
         self.dt_s = 1.0 / value("rate_hz")
         self.hold_after_done_s = value("hold_after_done_s")
         self.exit_when_done = value("exit_when_done")
@@ -138,12 +121,7 @@ class SimulatorNode(Node):
 
 def main(args=None) -> None:
     rclpy.init(args=args)
-    try:
-        node = SimulatorNode()
-    except ParameterError as error:
-        print(f"simulator_node: {error}", flush=True)
-        rclpy.try_shutdown()
-        raise SystemExit(2)
+    node = make_node(SimulatorNode, "simulator_node")
     try:
         while rclpy.ok() and not (node.finished and node.exit_when_done):
             rclpy.spin_once(node, timeout_sec=0.1)

@@ -1,0 +1,60 @@
+"""Parameters both the simulator and the advisor declare: the aircraft, the model and the procedure."""
+
+from __future__ import annotations
+
+import sys
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              ParameterUninitializedException)
+from rclpy.node import Node
+
+from ..parameters import ParameterError, Parameters
+from ..takeoff import TakeoffProcedure
+
+
+def float_range(low: float, high: float) -> dict:
+    return {"floating_point_range": [FloatingPointRange(from_value=low, to_value=high)]}
+
+
+def declare_model(node: Node) -> tuple[Parameters, TakeoffProcedure, str]:
+    """Declare weight, governor, model parameters and procedure; return them validated (ParameterError if not)."""
+    declare = node.declare_parameter
+    declare("weight_lb", 14000.0, ParameterDescriptor(description="gross weight (lb)",
+                                                      **float_range(10000.0, 16000.0)))
+    declare("governor", "off", ParameterDescriptor(description="rotor governor after the pilot delay: off or on"))
+    declare("model_parameters", [""], ParameterDescriptor(
+        description="model parameters as NAME=VALUE (any name of `tiltrotor params`), e.g. k_ind=1.2"))
+    declare("liftoff_speed_kn", 40.0, ParameterDescriptor(description="procedure lift-off speed V_L (kn)",
+                                                          **float_range(20.0, 80.0)))
+    declare("climb_angle_deg", 8.0, ParameterDescriptor(description="procedure climb angle (deg)",
+                                                        **float_range(2.0, 20.0)))
+    declare("acceleration_g", 0.2, ParameterDescriptor(description="procedure acceleration (g)",
+                                                       **float_range(0.05, 0.5)))
+    value = lambda name: node.get_parameter(name).value  # noqa: E731
+    assignments = [a for a in value("model_parameters") if a]
+    params = Parameters().with_values(weight_lb=value("weight_lb")).with_assignments(assignments).validate()
+    procedure = TakeoffProcedure(liftoff_speed_kn=value("liftoff_speed_kn"), climb_angle_deg=value("climb_angle_deg"),
+                                 acceleration_g=value("acceleration_g")).validate()
+    governor = value("governor")
+    if governor not in ("off", "on"):
+        raise ParameterError(f"governor = {governor!r} is not one of off, on")
+    return params, procedure, governor
+
+
+BAD_PARAMETER = (ParameterError, InvalidParameterValueException, InvalidParameterTypeException,
+                 ParameterUninitializedException)
+EXIT_BAD_PARAMETER = 2
+
+
+def make_node(factory, program: str):
+    """``factory()`` after rclpy.init; a bad parameter is a one-line message and exit code 2, not a traceback."""
+    try:
+        return factory()
+    except BAD_PARAMETER as error:
+        hint = " (floating-point parameters need a decimal point: 15000.0)" \
+            if isinstance(error, InvalidParameterTypeException) else ""
+        print(f"{program}: {error}{hint}", file=sys.stderr, flush=True)
+        rclpy.try_shutdown()
+        raise SystemExit(EXIT_BAD_PARAMETER)
