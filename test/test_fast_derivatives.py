@@ -14,7 +14,7 @@ from tiltrotor_advisor import compiled
 from tiltrotor_advisor.composite_nlp import CompositeNlp, Evaluation, Pointwise
 from tiltrotor_advisor.expansion import Expanded, Recording
 from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.transcription import AUGMENTED, N_CONTROLS, N_STATES, takeoff_ode
+from tiltrotor_advisor.transcription import N_CONTROLS, takeoff_ode
 
 RNG = np.random.default_rng(7)
 P = np.r_[0.5, 2100.0, Parameters().as_vector()]

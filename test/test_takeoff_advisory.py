@@ -10,12 +10,12 @@ from tiltrotor_advisor.decision_point import ground_rto_runway_ft, FailureCase
 from tiltrotor_advisor.parameters import KNOT_TO_FT_S, Parameters
 from tiltrotor_advisor.planner_process import PlannerProcess, warm_up_request
 from tiltrotor_advisor.takeoff import TakeoffProcedure
-from tiltrotor_advisor.takeoff_advisory import (CONTINUE, REJECT, advise, braking_trajectory, compute_plan, fallback,
-                                                invalid_fields, plan_key, replan)
+from tiltrotor_advisor.takeoff_advisory import (CONTINUE, REJECT, VALID_RANGES, advise, braking_trajectory,
+                                                compute_plan, fallback, invalid_fields, plan_key, replan)
 
 
 @pytest.fixture(scope="module")
-def plan(tmp_path_factory):
+def plan():
     return compute_plan(Parameters())
 
 
@@ -59,8 +59,7 @@ def test_cto_not_possible_is_nan_not_a_number_made_up(plan):
 
 
 def test_invalid_fields_name_the_value_and_the_range():
-    good = {name: 0.5 * (low + high) for name, (low, high) in
-            __import__("tiltrotor_advisor.takeoff_advisory", fromlist=["VALID_RANGES"]).VALID_RANGES.items()}
+    good = {name: 0.5 * (low + high) for name, (low, high) in VALID_RANGES.items()}
     assert invalid_fields(good) == []
     bad = dict(good, height_ft=math.nan, airspeed_kn=math.inf, pitch_deg=80.0)
     problems = invalid_fields(bad)

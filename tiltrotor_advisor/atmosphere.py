@@ -10,8 +10,6 @@ rating and P_OEI scale so.  The rotor's tip speed is unchanged.
 
 from __future__ import annotations
 
-import math
-
 from .parameters import ParameterError, Parameters
 
 T0_K = 288.15
