@@ -14,26 +14,38 @@ import time
 TARGET_S = 5.0
 
 
-def main() -> dict:
+def _command(jobs: int) -> tuple[float, dict]:
     started = time.perf_counter()
     done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "tdp", "--runway-available", "1000",
-                           "--json"], capture_output=True, text=True, check=True)
-    command_wall = time.perf_counter() - started
-    result = json.loads(done.stdout)
+                           "--jobs", str(jobs), "--json"], capture_output=True, text=True, check=True)
+    return time.perf_counter() - started, json.loads(done.stdout)
+
+
+def main() -> dict:
+    command_wall, result = _command(2)  # the command's default on this 2-core machine
+    command_wall_1, result_1 = _command(1)
     from tiltrotor_advisor.decision_point import takeoff_decision
     from tiltrotor_advisor.parameters import Parameters
-    takeoff_decision(Parameters())  # builds and warms everything once
-    again = takeoff_decision(Parameters().with_values(weight_lb=14100.0), 1000.0)
-    figures = {"command_wall_s": command_wall, "points": len(result["curve"]), "solves": result["solves"],
+    # the same neighbour (14,000 -> 14,100 lb) both ways; each run warms its chains at 14,000 lb first
+    takeoff_decision(Parameters(), jobs=1)
+    again_1 = takeoff_decision(Parameters().with_values(weight_lb=14100.0), 1000.0, jobs=1)
+    takeoff_decision(Parameters(), jobs=2)
+    again = takeoff_decision(Parameters().with_values(weight_lb=14100.0), 1000.0, jobs=2)
+    figures = {"command_wall_s": command_wall, "command_wall_s_jobs_1": command_wall_1,
+               "points": len(result["curve"]), "solves": result["solves"],
                "curve_s_in_fresh_process": result["wall_time_s"],
-               "curve_s_warm_process": again["wall_time_s"], "solves_warm_process": again["solves"],
-               "per_solve_s_warm_process": again["wall_time_s"] / max(again["solves"], 1),
+               "curve_s_in_fresh_process_jobs_1": result_1["wall_time_s"],
+               "curve_s_warm_process": again["wall_time_s"], "curve_s_warm_process_jobs_1": again_1["wall_time_s"],
+               "solves_warm_process": again["solves"],
+               "per_solve_s_warm_process_jobs_1": again_1["wall_time_s"] / max(again_1["solves"], 1),
                "not_possible": sum(1 for e in again["curve"] for p in ("cto", "rto") if e[f"{p}_status"] != "optimal"),
                "meets_target": again["wall_time_s"] < TARGET_S}
-    print(f"tiltrotor tdp: {command_wall:.1f} s wall (curve {result['wall_time_s']:.1f} s), {figures['points']} "
-          f"failure points, {figures['solves']} solves; again in the same process (14,100 lb): "
-          f"{again['wall_time_s']:.1f} s, {figures['per_solve_s_warm_process']:.2f} s per solve; target "
-          f"{TARGET_S:.0f} s: {'met' if figures['meets_target'] else 'not met'}", flush=True)
+    print(f"tiltrotor tdp (--jobs 2): {command_wall:.1f} s wall (curve {result['wall_time_s']:.1f} s), "
+          f"{figures['points']} failure points, {figures['solves']} solves; --jobs 1: {command_wall_1:.1f} s "
+          f"(curve {result_1['wall_time_s']:.1f} s); again in the same process: {again['wall_time_s']:.1f} s with 2 "
+          f"jobs, {again_1['wall_time_s']:.1f} s with 1 (14,100 lb after 14,000; "
+          f"{figures['per_solve_s_warm_process_jobs_1']:.2f} s per solve); target {TARGET_S:.0f} s: "
+          f"{'met' if figures['meets_target'] else 'not met'}", flush=True)
     return figures
 
 

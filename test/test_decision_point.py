@@ -91,8 +91,22 @@ def test_tdp_command_reports_the_decision_and_its_curve(tdp_run):
     (["tdp", "--runway-available", "0"], "--runway-available 0 ft is outside the valid range"),
     (["tdp", "--runway-available", "-100"], "--runway-available -100 ft is outside the valid range"),
     (["tdp", "--weight", "9000"], "weight_lb"),
+    (["tdp", "--jobs", "3"], "--jobs 3: the analysis has two independent chains, so 1 or 2"),
 ])
 def test_tdp_bad_input_is_refused_before_any_solve(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err
+
+
+def test_two_processes_solve_the_same_chains_to_the_same_answers():
+    from tiltrotor_advisor.decision_point import decision_curve
+    procedure, params = TakeoffProcedure(), Parameters().with_values(weight_lb=14200.0)
+    cases = failure_cases(procedure, ground_speeds_kn=(36.0,), heights_ft=(0.0, 10.0))
+    one = decision_curve(params, procedure, cases=cases, jobs=1)
+    two = decision_curve(params, procedure, cases=cases, jobs=2)
+    assert [e["phase"] for e in two] == ["ground", "climb", "climb"]
+    for a, b in zip(one, two):
+        for problem in ("cto", "rto"):
+            assert a[f"{problem}_status"] == b[f"{problem}_status"] == "optimal"
+            assert b[f"{problem}_runway_ft"] == pytest.approx(a[f"{problem}_runway_ft"], abs=0.01)

@@ -244,7 +244,10 @@ def cmd_tdp(args) -> int:
         raise BadInput(f"--runway-available {args.runway_available:g} ft is outside the valid range: "
                        "more than 0 ft")
     out = _output_dir(args.out) if args.out else None
-    result = takeoff_decision(params, args.runway_available, governor=args.governor, check=args.check)
+    if args.jobs not in (1, 2):
+        raise BadInput(f"--jobs {args.jobs}: the analysis has two independent chains, so 1 or 2")
+    result = takeoff_decision(params, args.runway_available, governor=args.governor, check=args.check,
+                              jobs=args.jobs)
     from .figures import decision_figure
     _emit(result, out, "tdp", decision_figure, decision_summary, args.json)
     return 0 if result["field_length_required_ft"] is not None else EXIT_NO_SOLUTION
@@ -458,6 +461,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runway-available", type=float, metavar="FT", help="say whether the takeoff is allowed")
     p.add_argument("--governor", choices=["on", "off"], default="off", help="rotor governor after the delay")
     p.add_argument("--check", action="store_true", help="re-fly every solution with CVODES (slower)")
+    p.add_argument("--jobs", type=int, default=min(2, os.cpu_count() or 1), metavar="N",
+                   help="1: one process; 2 (default on 2 or more cores): the RTO chain in a second process")
     _add_model_options(p)
     p.add_argument("--json", action="store_true")
     p.add_argument("--out", metavar="DIR", help="also write DIR/tdp.json and DIR/tdp.png")

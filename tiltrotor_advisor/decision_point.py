@@ -22,7 +22,9 @@ length is where the CTO and RTO curves cross.
 from __future__ import annotations
 
 import math
+import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -101,46 +103,80 @@ def _summary(report: dict, warm=None) -> dict:
     return summary
 
 
-def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
-                   cases: list[FailureCase] | None = None, check: bool = False, keep: bool = False) -> list[dict]:
-    """CTO and RTO for a failure at each point; each chain warm-started from its neighbour.
+def _climb_chain(problem: str, cases: list[FailureCase], indices: list[int], params: Parameters, governor: str,
+                 check: bool, keep: bool) -> tuple[dict, dict | None]:
+    """One problem at the climb points from lift-off upwards, each from its neighbour's solution; the chain
+    starts from the previous analysis' first point (a neighbour in weight or ambient), if any.
 
-    ``check`` re-flies every answer with CVODES (resimulation.py); off by default for speed.  ``keep``
-    keeps every solved trajectory and warm start in the entry's "cto"/"rto" dicts.
+    Returns {index: result} and the warm start of the first point (the ground CTO chain starts there).
     """
-    cases = cases or failure_cases(procedure)
-    entries = [None] * len(cases)
-    climb = [i for i, c in enumerate(cases) if c.phase == "climb"]
-    ground = [i for i, c in enumerate(cases) if c.phase == "ground"]
-    # each chain starts from the previous analysis' first point (a neighbour in weight or ambient), if any
-    warm = {problem: _CHAIN_STARTS.get((problem, governor)) for problem in ("cto", "rto")}
-    cto_warm = None  # the ground chain starts from the CTO at lift-off
-    for i in climb:  # from lift-off upwards
-        entries[i] = {"cto": None, "rto": None}
-        for problem in ("cto", "rto"):
-            entries[i][problem], warm[problem] = _solve(problem, cases[i], params, governor, warm[problem], check,
-                                                        keep)
-        if cto_warm is None:
-            cto_warm = warm["cto"]
-            for problem in ("cto", "rto"):
-                if entries[i][problem]["status"] == "optimal":
-                    _CHAIN_STARTS[(problem, governor)] = warm[problem]
+    warm = _CHAIN_STARTS.get((problem, governor))
+    results, first = {}, None
+    for i in indices:
+        results[i], warm = _solve(problem, cases[i], params, governor, warm, check, keep)
+        if first is None:
+            first = warm
+            if results[i]["status"] == "optimal":
+                _CHAIN_STARTS[(problem, governor)] = warm
+    return results, first
+
+
+def _cto_chains(cases, climb, ground, params, governor, check, keep) -> dict:
+    """The CTO up the climb, then down the ground roll from the CTO at lift-off."""
+    results, warm = _climb_chain("cto", cases, climb, params, governor, check, keep)
     impossible_below = None
     for i in reversed(ground):  # from lift-off speed downwards
         if impossible_below is not None:  # lifting off slower with less speed and the same power: no better
-            cto = {"status": "infeasible", "runway_ft": None, "iterations": 0,
-                   "reason": f"not possible at {impossible_below:g} kn already"}
-        else:
-            cto, cto_warm = _solve("cto", cases[i], params, governor, cto_warm, check, keep)
-            if cto["status"] == "infeasible":
-                impossible_below = cases[i].speed_kn
-        rto = {"status": "optimal", "runway_ft": ground_rto_runway_ft(cases[i], procedure, params),
-               "iterations": 0, "max_resimulation_error_ft": None, "model": "delay at a, then braking at 0.2 g"}
-        entries[i] = {"cto": cto, "rto": rto}
+            results[i] = {"status": "infeasible", "runway_ft": None, "iterations": 0,
+                          "reason": f"not possible at {impossible_below:g} kn already"}
+            continue
+        results[i], warm = _solve("cto", cases[i], params, governor, warm, check, keep)
+        if results[i]["status"] == "infeasible":
+            impossible_below = cases[i].speed_kn
+    return results
+
+
+def _rto_chain(cases, climb, params, governor, check, keep) -> dict:
+    return _climb_chain("rto", cases, climb, params, governor, check, keep)[0]
+
+
+_RTO_WORKER = None  # one process that keeps its RTO chain starts between analyses
+
+
+def _rto_worker():
+    global _RTO_WORKER
+    if _RTO_WORKER is None:
+        _RTO_WORKER = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+    return _RTO_WORKER
+
+
+def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
+                   cases: list[FailureCase] | None = None, check: bool = False, keep: bool = False,
+                   jobs: int = 1) -> list[dict]:
+    """CTO and RTO for a failure at each point; each chain warm-started from its neighbour.
+
+    ``check`` re-flies every answer with CVODES (resimulation.py); off by default for speed.  ``keep``
+    keeps every solved trajectory and warm start in the entry's "cto"/"rto" dicts.  With ``jobs`` 2 the
+    RTO chain runs in a second process (kept for later analyses) while this one does the CTO chains: the
+    same solves, the same answers.
+    """
+    cases = cases or failure_cases(procedure)
+    climb = [i for i, c in enumerate(cases) if c.phase == "climb"]
+    ground = [i for i, c in enumerate(cases) if c.phase == "ground"]
+    if jobs > 1:
+        rto_future = _rto_worker().submit(_rto_chain, cases, climb, params, governor, check, keep)
+        cto = _cto_chains(cases, climb, ground, params, governor, check, keep)
+        rto = rto_future.result()
+    else:
+        cto = _cto_chains(cases, climb, ground, params, governor, check, keep)
+        rto = _rto_chain(cases, climb, params, governor, check, keep)
+    for i in ground:
+        rto[i] = {"status": "optimal", "runway_ft": ground_rto_runway_ft(cases[i], procedure, params),
+                  "iterations": 0, "max_resimulation_error_ft": None, "model": "delay at a, then braking at 0.2 g"}
     return [{"phase": c.phase, "failure_distance_ft": c.distance_ft, "height_ft": c.height_ft,
-             "speed_kn": c.speed_kn, "cto_runway_ft": e["cto"]["runway_ft"], "rto_runway_ft": e["rto"]["runway_ft"],
-             "cto_status": e["cto"]["status"], "rto_status": e["rto"]["status"], "cto": e["cto"], "rto": e["rto"]}
-            for c, e in zip(cases, entries)]
+             "speed_kn": c.speed_kn, "cto_runway_ft": cto[i]["runway_ft"], "rto_runway_ft": rto[i]["runway_ft"],
+             "cto_status": cto[i]["status"], "rto_status": rto[i]["status"], "cto": cto[i], "rto": rto[i]}
+            for i, c in enumerate(cases)]
 
 
 def _needed(entry: dict, problem: str) -> float:
@@ -204,10 +240,10 @@ def decide(curve: list[dict], runway_available_ft: float | None = None) -> dict:
 
 
 def takeoff_decision(params: Parameters, runway_available_ft: float | None = None, governor: str = "off",
-                     procedure: TakeoffProcedure = TakeoffProcedure(), check: bool = False) -> dict:
+                     procedure: TakeoffProcedure = TakeoffProcedure(), check: bool = False, jobs: int = 1) -> dict:
     started = time.perf_counter()
-    curve = decision_curve(params, procedure, governor, check=check)
+    curve = decision_curve(params, procedure, governor, check=check, jobs=jobs)
     result = decide(curve, runway_available_ft)
     solves = sum(1 for e in curve for p in ("cto", "rto") if e[p].get("iterations"))
     return {**result, "weight_lb": params.weight_lb, "governor": governor, "curve": curve,
-            "solves": solves, "wall_time_s": time.perf_counter() - started}
+            "solves": solves, "jobs": jobs, "wall_time_s": time.perf_counter() - started}
