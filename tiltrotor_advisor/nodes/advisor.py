@@ -125,7 +125,8 @@ class AdvisorNode(Node):
                 self.last_power_required_hp = values["power_required_hp"]
                 if advice.nearest_index != self.published_index:
                     self.published_index = advice.nearest_index  # published by the listener thread
-                    self.pending_index = advice.nearest_index
+                    with self.lock:
+                        self.pending_index = advice.nearest_index
             if self.failure is not None:
                 advisory.engine_failed = True
                 advisory.action = conversion.ACTIONS[self.failure["action"]]
@@ -183,7 +184,8 @@ class AdvisorNode(Node):
         """The planner's answers (plan, re-plans), and the re-plan deadline."""
         while self.running:
             message = self.planner.receive(0.005)
-            index, self.pending_index = self.pending_index, None
+            with self.lock:
+                index, self.pending_index = self.pending_index, None
             if index is not None and self.failure is None:
                 self._publish_precomputed(index)
             failure = self.failure
