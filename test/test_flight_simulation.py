@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from tiltrotor_advisor.decision_point import BRAKING_G, failure_cases, ground_rto_runway_ft
-from tiltrotor_advisor.flight_simulation import (FailureTrigger, TakeoffSimulation, braking_reference,
-                                                 reference_from_report)
+from tiltrotor_advisor.flight_simulation import FailureTrigger, TakeoffSimulation, reference_from_report
 from tiltrotor_advisor.parameters import GRAVITY_FT_S2, KNOT_TO_FT_S, ParameterError, Parameters
 from tiltrotor_advisor.solve import solve_case
 from tiltrotor_advisor.takeoff import TakeoffProcedure, failure_point, initial_condition
+from tiltrotor_advisor.takeoff_advisory import braking_trajectory
 
 DT = 0.02  # the node's 50 Hz
 
@@ -146,12 +146,13 @@ def test_ground_roll_rejection_stops_where_decision_point_says(decision):
     assert list(dict.fromkeys(phases)) == ["ground_roll", "pilot_delay", "braking", "stopped"]
     assert abs(sim.runway_used_ft - ground_rto_runway_ft(case, procedure, params)) < 1.0
     assert bool(sim.notes) == (decision is None)  # no decision: rejected, and said so
-    # the advisor's picture of the same braking run
-    start = sim.events["delay_end"]
-    reference = braking_reference(start["state"], start["control"], start["time_s"], params, params.pilot_delay_s,
-                                  sim.power_before_failure_hp)
-    assert reference["runway_required_ft"] == pytest.approx(sim.runway_used_ft)
-    sim.set_reference(reference)  # accepted; a braking profile is never flown in the air
+    # the advisor's picture of the same braking run (what it publishes for a ground rejection)
+    failure = sim.events["failure"]
+    braking = braking_trajectory(failure["x_ft"], failure["speed_kn"] * KNOT_TO_FT_S, params,
+                                 procedure.acceleration_g, params.pilot_delay_s)
+    assert braking["runway_ft"] == pytest.approx(sim.runway_used_ft)
+    sim.set_reference({"kind": "rto", "start_time_s": sim.events["delay_end"]["time_s"],
+                       "runway_required_ft": braking["runway_ft"], **braking})  # accepted; never flown in the air
 
 
 def test_ground_roll_continuation_lifts_off_at_the_failure_speed():

@@ -439,41 +439,6 @@ def reference_from_report(report, start_time_s: float) -> dict:
             **report["trajectory"]}
 
 
-def braking_reference(state, control, start_time_s: float, params: Parameters, time_since_failure_s: float,
-                      power_before_failure_hp: float, samples: int = 21) -> dict:
-    """A ground-roll RTO after its pilot delay, as a reference (Solution.trajectory format, "braking": True).
-
-    ``state`` is the state at the end of the delay on the runway (h = 0); from there the ground speed falls at
-    BRAKING_G with attitude, rotor speed and controls held, as TakeoffSimulation brakes.
-    """
-    state, control = np.asarray(state, dtype=float), np.asarray(control, dtype=float)
-    speed = _ground_speed(state)
-    if not (math.isfinite(speed) and speed >= 0.0) or len(state) != 7 or len(control) != 3:
-        raise ParameterError("braking_reference needs a 7-state with a forward ground speed and 3 controls")
-    decel = BRAKING_G * GRAVITY_FT_S2
-    times = np.linspace(0.0, max(speed / decel, 1e-3), max(int(samples), 2))
-    speeds = np.maximum(speed - decel * times, 0.0)
-    theta = float(state[2])
-    outputs = _outputs()
-    p_vector = params.as_vector()
-    rows = []
-    for t, v in zip(times, speeds):
-        s = np.array([v * math.sin(theta), v * math.cos(theta), theta, 0.0, state[4], 0.0,
-                      state[6] + speed * t - 0.5 * decel * t * t])
-        required = float(outputs(s, control, p_vector)[0]) / HP_TO_FT_LB_S
-        available = float(power_available(time_since_failure_s + t, power_before_failure_hp, params)) / HP_TO_FT_LB_S
-        rows.append((s, required, available))
-    states = np.array([r[0] for r in rows])
-    stop = float(states[-1, 6])
-    return {"kind": "rto", "braking": True, "start_time_s": float(start_time_s), "runway_required_ft": stop,
-            "time_s": times.tolist(), "w_ft_s": states[:, 0].tolist(), "u_ft_s": states[:, 1].tolist(),
-            "theta_deg": np.degrees(states[:, 2]).tolist(), "q_deg_s": [0.0] * len(times),
-            "omega_rad_s": states[:, 4].tolist(), "h_ft": [0.0] * len(times), "x_ft": states[:, 6].tolist(),
-            "thrust_lb": [float(control[0])] * len(times), "stick_in": [float(control[1])] * len(times),
-            "nacelle_deg": [math.degrees(control[2])] * len(times), "airspeed_kn": (speeds / KNOT_TO_FT_S).tolist(),
-            "power_required_hp": [r[1] for r in rows], "power_available_hp": [r[2] for r in rows]}
-
-
 # --- the simulation --------------------------------------------------------------------------------------------
 class TakeoffSimulation:
     """One takeoff from brake release, advanced by ``step``; see the module docstring for what it flies.
