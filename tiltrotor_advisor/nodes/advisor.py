@@ -20,7 +20,6 @@ import sys
 import threading
 import time
 
-import rclpy
 from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -31,7 +30,7 @@ from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 from ..planner_process import PlannerProcess
 from ..takeoff_advisory import CONTINUE, ReplanRequest, ReplanResult, advise, invalid_fields, reference_of
 from . import conversion
-from .declared import declare_model, float_range, make_node
+from .declared import declare_model, float_range, run_node
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 STREAM = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
@@ -312,15 +311,7 @@ class AdvisorNode(Node):
 
 def main(args=None) -> None:
     sys.setswitchinterval(0.001)  # the planner listener thread never holds the state callback up for long
-    rclpy.init(args=args)
-    node = make_node(AdvisorNode, "advisor_node")
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(AdvisorNode, "advisor_node", args)
 
 
 if __name__ == "__main__":

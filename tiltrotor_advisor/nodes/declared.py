@@ -1,4 +1,5 @@
-"""Parameters both the simulator and the advisor declare: the aircraft, the model and the procedure."""
+"""What the simulator and the advisor share: the parameters they declare (aircraft, model, procedure) and
+how they start and stop (a bad parameter is a clear error, a signal a clean end)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterUninitializedException)
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from ..parameters import ParameterError, Parameters
@@ -58,3 +60,16 @@ def make_node(factory, program: str):
         print(f"{program}: {error}{hint}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()
         raise SystemExit(EXIT_BAD_PARAMETER)
+
+
+def run_node(factory, program: str, args=None, spin=rclpy.spin) -> None:
+    """rclpy.init, the node (make_node), ``spin(node)`` until a signal or its own end, then a clean shutdown."""
+    rclpy.init(args=args)
+    node = make_node(factory, program)
+    try:
+        spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

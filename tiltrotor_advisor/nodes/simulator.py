@@ -24,7 +24,7 @@ from ..flight_simulation import FailureTrigger, TakeoffSimulation
 from ..parameters import ParameterError
 from . import conversion
 from .advisor import LATCHED, STREAM
-from .declared import declare_model, float_range, make_node
+from .declared import declare_model, float_range, run_node
 
 
 class SimulatorNode(Node):
@@ -74,7 +74,7 @@ class SimulatorNode(Node):
         self.wait_until = time.monotonic() + value("wait_for_plan_s")
         self.wait_for_subscribers = value("wait_for_subscribers")
         self.references_seen = set()
-        self.done_at = None
+        self.ticks_after_done = None
         self.released = False  # brakes released: the advisor has answered a state
         self.finished = False
         prefix = value("reference_prefix").rstrip("/")
@@ -111,25 +111,21 @@ class SimulatorNode(Node):
         self.released = True
         state = self.simulation.step(self.dt_s)
         self.publisher.publish(conversion.state_message(state, self.get_clock().now().to_msg()))
-        if state.done and self.done_at is None:
-            self.done_at = 0
+        if state.done and self.ticks_after_done is None:
+            self.ticks_after_done = 0
             self.get_logger().info(f"takeoff over: {state.phase} at {state.state[6]:.0f} ft, t = {state.time_s:.2f} s")
-        elif self.done_at is not None:  # a finished simulation stands still: count the ticks
-            self.done_at += 1
-            self.finished = self.done_at * self.dt_s >= self.hold_after_done_s
+        elif self.ticks_after_done is not None:  # a finished simulation stands still: count the ticks
+            self.ticks_after_done += 1
+            self.finished = self.ticks_after_done * self.dt_s >= self.hold_after_done_s
+
+
+def _spin_until_done(node: SimulatorNode) -> None:
+    while rclpy.ok() and not (node.finished and node.exit_when_done):
+        rclpy.spin_once(node, timeout_sec=0.1)
 
 
 def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = make_node(SimulatorNode, "simulator_node")
-    try:
-        while rclpy.ok() and not (node.finished and node.exit_when_done):
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(SimulatorNode, "simulator_node", args, _spin_until_done)
 
 
 if __name__ == "__main__":
