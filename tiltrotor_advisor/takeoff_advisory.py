@@ -29,7 +29,7 @@ import json
 import math
 import pickle
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -107,7 +107,7 @@ class DecisionPlan:
         return np.array([e["failure_distance_ft"] for e in self.curve])
 
     def nearest(self, distance_ft: float) -> int:
-        return int(np.argmin(np.abs(self.distances_ft - distance_ft)))
+        return nearest_index(self.curve, distance_ft)
 
     def reference(self, index: int, problem: str) -> dict:
         """The trajectory for a failure at analysed point ``index`` (status, runway, arrays)."""
@@ -121,6 +121,11 @@ class DecisionPlan:
         return {"key": self.key, "governor": self.governor, "weight_lb": self.params.weight_lb,
                 "procedure": asdict(self.procedure), "decision": self.decision, "curve": curve,
                 "compute_time_s": self.compute_time_s, "from_cache": self.from_cache}
+
+
+def nearest_index(curve: list, distance_ft: float) -> int:
+    """The analysed failure point nearest to ``distance_ft`` from brake release."""
+    return int(np.argmin([abs(e["failure_distance_ft"] - distance_ft) for e in curve]))
 
 
 def reference_of(entry: dict, problem: str) -> dict:
@@ -197,7 +202,7 @@ def advise(plan_summary: dict, distance_ft: float, runway_available_ft: float) -
         required[problem] = float(np.interp(distance_ft, d, needed))  # NaN where a neighbour is NaN
     return Advice(past, CONTINUE if past else REJECT, required["cto"], required["rto"],
                   runway_available_ft - required["cto"], runway_available_ft - required["rto"],
-                  int(np.argmin(np.abs(d - distance_ft))))
+                  nearest_index(curve, distance_ft))
 
 
 @dataclass
@@ -228,7 +233,6 @@ class ReplanResult:
     index: int  # the analysed point it started from
     detail: str = ""
     warm_from: str = ""
-    extra: dict = field(default_factory=dict)
 
 
 def replan(plan: DecisionPlan, request: ReplanRequest) -> ReplanResult:

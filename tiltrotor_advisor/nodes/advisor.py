@@ -28,7 +28,8 @@ from nav_msgs.msg import Path
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
 from ..planner_process import PlannerProcess
-from ..takeoff_advisory import CONTINUE, ReplanRequest, ReplanResult, advise, invalid_fields, reference_of
+from ..takeoff_advisory import (CONTINUE, ReplanRequest, ReplanResult, advise, invalid_fields, nearest_index,
+                                reference_of)
 from . import conversion
 from .declared import declare_model, float_range, run_node
 
@@ -248,9 +249,7 @@ class AdvisorNode(Node):
         plan = self.plan
         request = failure["request"]
         kind = "cto" if request.action == CONTINUE else "rto"
-        index = min(range(len(plan["curve"])), key=lambda i: abs(plan["curve"][i]["failure_distance_ft"] -
-                                                                  request.state[6]))
-        entry = plan["curve"][index]
+        entry = plan["curve"][nearest_index(plan["curve"], request.state[6])]
         reference = reference_of(entry, kind)
         self._publish_active(reference, "fallback", request.time_s + self.params.pilot_delay_s)
         with self.lock:
