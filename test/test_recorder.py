@@ -22,6 +22,7 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
 from tiltrotor_advisor.bag_writer import recover_bag
+from tiltrotor_advisor.demo import ros_environment
 
 RECORDER = Path(sys.executable).with_name("recorder_node")
 PUBLISHER = Path(__file__).with_name("publisher_tiltrotor.py")
@@ -79,8 +80,7 @@ class Process:
 def ros(tmp_path):
     """Starts processes on a private DDS domain confined to loopback; ends those still running."""
     started = []
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST", ROS_DOMAIN_ID=str(DOMAIN_IDS.pop()),
-               ROS_LOG_DIR=str(tmp_path / "ros_log"), PYTHONUNBUFFERED="1")
+    env = dict(ros_environment(DOMAIN_IDS.pop()), ROS_LOG_DIR=str(tmp_path / "ros_log"))
 
     def start(*command, **popen):
         process = Process(command, env, **popen)

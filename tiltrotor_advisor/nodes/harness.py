@@ -4,7 +4,6 @@ the benchmarks and anyone probing a running system from Python."""
 from __future__ import annotations
 
 import os
-import random
 import subprocess
 import threading
 import time
@@ -13,15 +12,16 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from ..demo import node_command, stop
+from ..demo import node_command, ros_environment, stop
 
 
 def private_environment() -> dict:
-    """Localhost-only discovery on a domain of this test run's own (set before rclpy.init)."""
-    domain = str(random.randint(100, 230))
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    os.environ["ROS_DOMAIN_ID"] = domain
-    return dict(os.environ, PYTHONUNBUFFERED="1")
+    """demo.ros_environment (localhost-only discovery, a private domain), also made this process's own
+    so that rclpy.init here joins the same domain."""
+    environment = ros_environment()
+    for name in ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_DOMAIN_ID"):
+        os.environ[name] = environment[name]
+    return environment
 
 
 def start_node(node: str, parameters: dict, log: Path, environment: dict) -> subprocess.Popen:
