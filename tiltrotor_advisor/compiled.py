@@ -33,7 +33,7 @@ COMPILER_FLAGS = ["-O1", "-shared", "-fPIC"]
 COMPILE_TIMEOUT_S = 600
 # every module whose code ends up in the generated functions (a new model module must be added here)
 MODEL_MODULES = ("parameters", "aero_tables", "fourier_fit", "aero_fits", "smooth", "rotor", "aerodynamics",
-                 "dynamics", "expansion", "transcription", "compiled")
+                 "dynamics", "expansion", "transcription", "trim", "takeoff", "compiled")
 
 
 def cache_dir() -> Path:

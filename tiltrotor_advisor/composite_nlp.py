@@ -64,8 +64,9 @@ class Evaluation:
     def value(self):
         return self._mapped(self.pointwise.value)
 
-    def point(self):
-        return self._mapped(self.pointwise.first)[1]
+    def first(self):
+        """(phi, the point the derivative Functions expand about) at every column."""
+        return self._mapped(self.pointwise.first)
 
     def block_jacobian(self, point):
         return ca.diagcat(*ca.horzsplit(self._mapped(self.pointwise.jacobian, point), self.pointwise.n_in))
@@ -82,52 +83,62 @@ class CompositeNlp:
         self._symbols = [ev.symbol for ev in evaluations]
         E = ca.vertcat(*self._symbols)
         self._values = [ca.vec(ev.value()) for ev in evaluations]
-        self._points = [ev.point() for ev in evaluations]
-        self._Z = ca.vertcat(*[self._constant_jacobian(ca.vec(ev.inputs)) for ev in evaluations])
-        self._D = ca.diagcat(*[ev.block_jacobian(point) for ev, point in zip(evaluations, self._points)])
-        DZ = ca.mtimes(self._D, self._Z)
+        first = [ev.first() for ev in evaluations]
+        points = [point for _, point in first]
+        # d E_i / d w = D_i Z_i, one block per evaluation, so a derivative computes only the blocks it needs
+        DZ = [ca.mtimes(ev.block_jacobian(point), self._constant_jacobian(ca.vec(ev.inputs)))
+              for ev, point in zip(evaluations, points)]
 
         self.f, self.g = self.substitute(f, g)
         self.nlp = {"x": w, "p": p, "f": self.f, "g": self.g}
+        # inside the derivative Functions the values come from the first pass, which computes them anyway
+        from_first = [ca.vec(value) for value, _ in first]
 
-        f_w, f_E, g_w, g_E = self.substitute(ca.jacobian(f, w), ca.jacobian(f, E), ca.jacobian(g, w),
-                                             ca.jacobian(g, E))
-        grad_f = (f_w + ca.mtimes(f_E, DZ)).T
-        jac_g = g_w + ca.mtimes(g_E, DZ)
+        f_w, g_w = self.substitute(ca.jacobian(f, w), ca.jacobian(g, w), values=from_first)
+        grad_f, jac_g = f_w, g_w
+        for symbol, dz in zip(self._symbols, DZ):
+            if ca.depends_on(f, symbol):
+                grad_f = grad_f + ca.mtimes(self.substitute(ca.jacobian(f, symbol), values=from_first)[0], dz)
+            if ca.depends_on(g, symbol):
+                jac_g = jac_g + ca.mtimes(self.substitute(ca.jacobian(g, symbol), values=from_first)[0], dz)
+        g_value = self.substitute(g, values=from_first)[0]
 
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.numel())
         lagrangian = lam_f * f + ca.dot(lam_g, g)
         grad_w, nu = ca.gradient(lagrangian, w), ca.gradient(lagrangian, E)
         L_ww, L_wE, L_EE, nu = self.substitute(ca.jacobian(grad_w, w), ca.jacobian(grad_w, E),
-                                               ca.jacobian(nu, E), nu, free=(lam_f, lam_g))
+                                               ca.jacobian(nu, E), nu, free=(lam_f, lam_g), values=from_first)
         point_hessians, offset = [], 0
-        for ev, point in zip(evaluations, self._points):
+        for ev, point in zip(evaluations, points):
             size = ev.symbol.numel()
             nu_ev = ca.reshape(nu[offset:offset + size], ev.pointwise.n_out, ev.n)
             point_hessians.append(ev.block_hessian(point, nu_ev))
             offset += size
-        cross = ca.mtimes(L_wE, DZ)
-        hessian = (L_ww + cross + cross.T + ca.mtimes([DZ.T, L_EE, DZ])
-                   + ca.mtimes([self._Z.T, ca.diagcat(*point_hessians), self._Z]))
+        DZ_all = ca.vertcat(*DZ)
+        Z = ca.vertcat(*[self._constant_jacobian(ca.vec(ev.inputs)) for ev in evaluations])
+        cross = ca.mtimes(L_wE, DZ_all)
+        hessian = (L_ww + cross + cross.T + ca.mtimes([DZ_all.T, L_EE, DZ_all])
+                   + ca.mtimes([Z.T, ca.diagcat(*point_hessians), Z]))
         self.options = {
             "grad_f": ca.Function("nlp_grad_f", [w, p], [self.f, ca.densify(grad_f)], ["x", "p"],
                                   ["f", "grad_f_x"]),  # IPOPT reads a dense gradient
-            "jac_g": ca.Function("nlp_jac_g", [w, p], [self.g, jac_g], ["x", "p"], ["g", "jac_g_x"]),
+            "jac_g": ca.Function("nlp_jac_g", [w, p], [g_value, jac_g], ["x", "p"], ["g", "jac_g_x"]),
             "hess_lag": ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [ca.triu(hessian)],
                                     ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
         }
 
-    def substitute(self, *expressions, free=()):
-        """``expressions`` of (w, p, ``free`` symbols, evaluation outputs) as expressions without the outputs.
+    def substitute(self, *expressions, free=(), values=None):
+        """``expressions`` of (w, p, ``free`` symbols, evaluation outputs) as expressions without the outputs,
+        which are ``values`` (default: the value Functions).
 
         Only the evaluations the expressions depend on are computed.
         """
         results = []
         for expression in expressions:
             outer = ca.Function("outer", [self.w, self.p, *free, *self._symbols], [expression])
-            values = [value if ca.depends_on(expression, symbol) else ca.DM.zeros(value.shape)
-                      for value, symbol in zip(self._values, self._symbols)]
-            results.append(outer(self.w, self.p, *free, *values))
+            values_used = [value if ca.depends_on(expression, symbol) else ca.DM.zeros(value.shape)
+                           for value, symbol in zip(values or self._values, self._symbols)]
+            results.append(outer(self.w, self.p, *free, *values_used))
         return results
 
     def _constant_jacobian(self, inputs: ca.MX) -> ca.DM:

@@ -72,7 +72,10 @@ def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0,
     model = {"model_parameters": list(model_parameters)} if model_parameters else {}
     parameters = {
         "recorder": {"bag_folder": str(bag_folder), "bag_name": bag_name},
-        "advisor": {"weight_lb": float(weight_lb), "runway_available_ft": float(runway_available_ft), **model},
+        "advisor": {"weight_lb": float(weight_lb), "runway_available_ft": float(runway_available_ft),
+                    "wait_for_subscribers": 2,  # the simulator and the recorder (which subscribes to topics as it
+                                                # discovers them) hear the advisories from the first state on
+                    **model},
         "simulator": {"weight_lb": float(weight_lb), "real_time_factor": float(real_time_factor), **failure,
                       "wait_for_subscribers": 2,  # the advisor and the recorder
                       "wait_for_plan_s": 900.0,  # a first start on a machine compiles the model and plans: ~1 min

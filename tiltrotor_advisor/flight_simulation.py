@@ -210,7 +210,7 @@ def _delay_step() -> ca.Function:
     """
     oracle = pilot_delay_dae()
     n_p = oracle.size1_in(oracle.index_in("p"))
-    t, x, z, p = ca.SX.sym("t"), ca.SX.sym("x", 7), ca.SX.sym("z"), ca.SX.sym("p", n_p)
+    t, x, z, p = ca.MX.sym("t"), ca.MX.sym("x", 7), ca.MX.sym("z"), ca.MX.sym("p", n_p)
     residual = ca.Function("governor_residual", [z, ca.vertcat(t, x, p)], [oracle(t=t, x=x, z=z, p=p)["alg"]])
     thrust = ca.rootfinder("delay_thrust", "newton", residual, {"abstol": 1e-12, "max_iter": 30})
     X0, Z0, T0, H, P = ca.MX.sym("x0", 7), ca.MX.sym("z0"), ca.MX.sym("t0"), ca.MX.sym("duration"), \

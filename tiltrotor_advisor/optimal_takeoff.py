@@ -38,6 +38,10 @@ FINAL_TIME_RANGE_S = (0.5, 40.0)
 # tighter push (1e-9) made the first steps too short to use: 12-16 instead of 10-11 iterations for a
 # 100 lb weight change, 33-69 instead of 13-15 for 500 lb (docs/benchmarks.md).
 WARM_START_BOUND_PUSH = 1e-2
+# MUMPS on these KKT systems (about 1,270 rows, 13,000 nonzeros): the QAMD ordering and no MUMPS scaling
+# (the variables are scaled already, MODEL.md section 5) factorise in about 60 % of the default's time, with
+# the same iterates (docs/benchmarks.md).
+MUMPS_OPTIONS = {"ipopt.mumps_pivot_order": 6, "ipopt.mumps_permuting_scaling": 0, "ipopt.mumps_scaling": 0}
 VELOCITY_FT_S = SCALE[1]  # scales of the terminal constraints: MODEL.md section 5
 RADIUS_FT = SCALE[5]
 OMEGA0_NOMINAL = SCALE[4]
@@ -139,6 +143,7 @@ class TakeoffOptimizer:
         nlp = composite.nlp
         options = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-9,
                    "ipopt.max_iter": 3000, "ipopt.mu_strategy": "adaptive", "calc_lam_p": False,
+                   **MUMPS_OPTIONS,
                    "no_nlp_grad": True,  # would differentiate the compiled functions, which have no derivatives
                    **composite.options}
         self.solver = ca.nlpsol(f"{kind}_{transcription}", "ipopt", nlp, options)
@@ -317,11 +322,17 @@ class TakeoffOptimizer:
             stats["return_status"], "failed")
         solution = self._solution(w, parameters, params, status, stats, solve_time)
         if check:
-            solution.resimulation = resimulate(self.transcription, self.unpack(w), parameters)
-            solution.max_resimulation_error_ft = max(solution.resimulation["max_x_error_ft"],
-                                                     solution.resimulation["max_h_error_ft"])
+            self.check(solution, w, parameters)
         warm_next = {"x": w, "lam_x": np.array(out["lam_x"]).ravel(), "lam_g": np.array(out["lam_g"]).ravel()}
         return solution, warm_next
+
+    def check(self, solution: Solution, w: np.ndarray, parameters: np.ndarray) -> Solution:
+        """Re-fly the controls of ``w`` (the solution's variables) with an adaptive integrator
+        (resimulation.py) and put the deviations into ``solution``."""
+        solution.resimulation = resimulate(self.transcription, self.unpack(w), parameters)
+        solution.max_resimulation_error_ft = max(solution.resimulation["max_x_error_ft"],
+                                                 solution.resimulation["max_h_error_ft"])
+        return solution
 
     def _solution(self, w, parameters, params, status, stats, solve_time) -> Solution:
         objective, t_f, _, final_state, final_rate = (np.array(v).ravel() for v in self.report(w, parameters))

@@ -36,9 +36,11 @@ def _reference(problem: str, governor: str, nodes: int, transcription: str):
     return solution.status, warm
 
 
-def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scale, nodes, transcription, initial):
+def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scale, nodes, transcription, initial,
+                      check):
     """Starts: the profile guess (on other than the default mesh: the default mesh's solution interpolated,
-    the profile guess only if that fails) and a continuation from the nominal case; the shorter optimum wins.
+    the profile guess only if that fails) and a continuation from the nominal case; the shorter optimum wins,
+    and with ``check`` it alone is re-flown (resimulation.py).
 
     The RTO has several local optima (a flare that bleeds the speed, or a
     dive that lands fast and brakes long); starting from the profile alone
@@ -51,10 +53,10 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
         if coarse_solution.status == "optimal":
             initial_bar = coarse.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"]
             guess = opt.guess_from(coarse, coarse_warm["x"], initial_bar[:AUGMENTED])
-            fine, fine_warm = opt.solve(initial, params, governor, rate_limit_scale, guess=guess)
+            fine, fine_warm = opt.solve(initial, params, governor, rate_limit_scale, guess=guess, check=False)
             attempts.append((f"the {DEFAULT_NODES}-node solution interpolated", fine, fine_warm))
     if not attempts or attempts[0][1].status != "optimal":  # the profile guess, unless the mesh start worked
-        solution, warm = opt.solve(initial, params, governor, rate_limit_scale)
+        solution, warm = opt.solve(initial, params, governor, rate_limit_scale, check=False)
         attempts.append(("profile guess", solution, warm))
     is_nominal = procedure == TakeoffProcedure() and params == Parameters() and rate_limit_scale == 1.0
     status, reference_warm = ("nominal", None) if is_nominal else _reference(problem, governor, nodes,
@@ -67,13 +69,16 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
             step_scale = 1.0 + (rate_limit_scale - 1.0) * fraction
             step_initial = initial if fraction == 1.0 else initial_condition(step_procedure, step_params)
             step, warm_step = opt.solve(step_initial, step_params, governor, step_scale, warm=warm_step,
-                                        check=fraction == 1.0)
+                                        check=False)
             if step.status != "optimal":
                 break
         if step.status == "optimal":
             attempts.append(("continuation from the nominal case", step, warm_step))
     optimal = [a for a in attempts if a[1].status == "optimal"]
     chosen = min(optimal, key=lambda a: a[1].runway_ft) if optimal else attempts[0]
+    if check:
+        parameters = opt.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"]
+        opt.check(chosen[1], chosen[2]["x"], parameters)
     return chosen, attempts
 
 
@@ -98,7 +103,7 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
     else:
         (start, solution, warm_next), attempts = _solve_multistart(opt, problem, procedure, params, governor,
                                                                    rate_limit_scale, nodes, transcription,
-                                                                   initial)
+                                                                   initial, check)
     optimal = solution.status == "optimal"
     report = {
         "case": problem,

@@ -19,6 +19,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from . import compiled
 from .dynamics import equations_of_motion, model
 from .parameters import GRAVITY_FT_S2, KNOT_TO_FT_S, ParameterError, Parameters
 from .rotor import power_available
@@ -87,8 +88,13 @@ def pilot_delay_dae() -> ca.Function:
     """The pilot-delay DAE: (t since failure, x = state, z = thrust / (W/2), p = [stick, nacelle, P before hp,
     parameters]) -> (ode, alg), stick and nacelle frozen, power by (18), thrust by the governor law (48).
 
-    Integrated by IDAS below and stepped by the simulator (flight_simulation.py).
+    Integrated by IDAS below and stepped by the simulator (flight_simulation.py); compiled with its
+    Jacobian (compiled.py), so call it with MX or numbers, not SX.
     """
+    return compiled.library("pilot_delay", ["pilot_delay_dae", "jac_pilot_delay_dae"], _pilot_delay_dae_sx)[0]
+
+
+def _pilot_delay_dae_sx() -> list[ca.Function]:
     m = model()
     p, p_vector = m.parameters, m.parameter_vector
     x = ca.SX.sym("x", 7)
@@ -101,15 +107,16 @@ def pilot_delay_dae() -> ca.Function:
     omega0 = p.rotor_speed_rad_s
     governor = (motion.derivative[4] + p.governor_gain * (x[4] - omega0)) / omega0  # eq. (48), made 1/s-free
     all_p = ca.vertcat(fixed, p_vector)
-    return ca.Function("pilot_delay_dae", [t, x, thrust_share, all_p], [motion.derivative, governor],
-                       ["t", "x", "z", "p"], ["ode", "alg"])
+    dae = ca.Function("pilot_delay_dae", [t, x, thrust_share, all_p], [motion.derivative, governor],
+                      ["t", "x", "z", "p"], ["ode", "alg"])
+    return [dae, dae.jacobian()]
 
 
 @lru_cache(maxsize=None)
 def _delay_integrator(duration_s: float):
     """IDAS over the pilot delay of pilot_delay_dae()."""
     f = pilot_delay_dae()
-    t, x, z, p = ca.SX.sym("t"), ca.SX.sym("x", 7), ca.SX.sym("z"), ca.SX.sym("p", f.size1_in(3))
+    t, x, z, p = ca.MX.sym("t"), ca.MX.sym("x", 7), ca.MX.sym("z"), ca.MX.sym("p", f.size1_in(3))
     ode, alg = f(t, x, z, p)
     dae = {"x": x, "z": z, "p": p, "t": t, "ode": ode, "alg": alg}
     grid = list(np.linspace(0.0, duration_s, 21)[1:]) if duration_s > 0 else []

@@ -197,8 +197,8 @@ class RadauTranscription:
         h = tau_f / n
         taus = ca.horzcat(*[(k + self.points[j]) * h for k in range(n) for j in range(d)])
         V_points = ca.horzcat(*[V[:, k] for k in range(n) for _ in range(d)])
-        ode_at_points, dY, dX_dt = takeoff_ode().evaluation("rates", "ode_at_collocation_points", Y, V_points,
-                                                            taus, P)
+        ode_at_points, dY, _ = takeoff_ode().evaluation("rates", "ode_at_collocation_points", Y, V_points,
+                                                        taus, P)
         equalities = []
         for k in range(n):
             start = initial_bar if k == 0 else Y[:, k * d - 1]
@@ -206,9 +206,13 @@ class RadauTranscription:
             for r in range(d):
                 slope = sum(float(self.C[j, r]) * block[j] for j in range(d + 1))
                 equalities.append(slope - h * dY[:, k * d + r])
+        # the end point again on its own, so that the terminal rates (and the RTO objective) bring one point's
+        # derivatives, not all of them, into the objective gradient
+        ode_at_end, _, dx_dt_end = takeoff_ode().evaluation("rates", "ode_at_final_point", Y[:, -1], V[:, -1],
+                                                            tau_f, P)
         return Discretisation([(Y, "state"), (V, "rate"), (tau_f, "time")], ca.vertcat(*equalities),
-                              ca.MX(0, 1), Y[:, -1] * SCALE, dX_dt[:, -1], tau_f * SECONDS_PER_TAU,
-                              [ode_at_points])
+                              ca.MX(0, 1), Y[:, -1] * SCALE, dx_dt_end, tau_f * SECONDS_PER_TAU,
+                              [ode_at_points, ode_at_end])
 
     def guess(self, profile, tau_f: float) -> list:
         """Values of every block from ``profile(fractions of t_f) -> scaled augmented states (10, n)``."""

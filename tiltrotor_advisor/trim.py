@@ -17,6 +17,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from . import compiled
 from .dynamics import equations_of_motion, model
 from .parameters import GRAVITY_FT_S2, HP_TO_FT_LB_S, KNOT_TO_FT_S, Parameters
 
@@ -60,13 +61,13 @@ def _check_range(name: str, value: float, low: float, high: float, unit: str):
         raise TrimError(f"{name} = {value:g} {unit} is outside the valid range {low:g} to {high:g} {unit}")
 
 
-@lru_cache(maxsize=None)
-def _solver():
-    """Rootfinder and residual Function, built once: unknowns z = [2T/W, s/s_max, theta]."""
+def _functions_sx() -> list[ca.Function]:
+    """residual(z, parameters) and its Jacobian, report(z, parameters): unknowns z = [2T/W, s/s_max, theta],
+    parameters = [V ft/s, gamma rad, nacelle rad, acceleration ft/s^2, model parameters]."""
     m = model()
     p, p_vector = m.parameters, m.parameter_vector
     z = ca.SX.sym("z", 3)
-    condition = ca.SX.sym("condition", 4)  # V ft/s, gamma rad, nacelle rad, acceleration ft/s^2
+    condition = ca.SX.sym("condition", 4)
     speed, gamma, nacelle, accel = (condition[i] for i in range(4))
     theta = z[2]
     alpha = theta - gamma
@@ -80,13 +81,25 @@ def _solver():
                           (d[1] - accel * ca.cos(alpha)) * velocity_scale,
                           d[3] * 1e4 / omega0 ** 2)
     parameters = ca.vertcat(condition, p_vector)
-    rootfinder = ca.rootfinder("trim", "newton", {"x": z, "p": parameters, "g": residual},
-                               {"abstol": 1e-13, "max_iter": 60, "error_on_fail": False,
-                                "show_eval_warnings": False})
+    residual_function = ca.Function("trim_residual", [z, parameters], [residual])
     report = ca.Function("trim_report", [z, parameters],
                          [ca.norm_2(residual), state, control, motion.outputs["power_required"],
                           motion.outputs["induced_velocity"], motion.outputs["thrust_coefficient"],
                           motion.outputs["download"]])
+    return [residual_function, residual_function.jacobian(), report]
+
+
+@lru_cache(maxsize=None)
+def _solver():
+    """Rootfinder and report Function, built once from the compiled residual (compiled.py: no model graph
+    is built when the library is cached; Newton takes the residual's Jacobian from the library)."""
+    residual, _, report = compiled.library("trim", ["trim_residual", "jac_trim_residual", "trim_report"],
+                                           _functions_sx)
+    z = ca.MX.sym("z", 3)
+    parameters = ca.MX.sym("parameters", residual.size1_in(1))
+    rootfinder = ca.rootfinder("trim", "newton", {"x": z, "p": parameters, "g": residual(z, parameters)},
+                               {"abstol": 1e-13, "max_iter": 60, "error_on_fail": False,
+                                "show_eval_warnings": False})
     return rootfinder, report
 
 

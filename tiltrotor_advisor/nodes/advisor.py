@@ -34,6 +34,7 @@ from . import conversion
 from .declared import declare_model, float_range, run_node
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+SUBSCRIBER_WAIT_S = 10.0
 STREAM = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
@@ -61,8 +62,14 @@ class AdvisorNode(Node):
         declare("test_replan_delay_s", 0.0, ParameterDescriptor(
             description="extra seconds added to each re-plan: only for testing the too-late fallback",
             **float_range(0.0, 60.0)))
+        declare("wait_for_subscribers", 0, ParameterDescriptor(
+            description="before announcing the plan (its references release a simulator waiting for them), wait "
+                        f"up to {SUBSCRIBER_WAIT_S:g} s until the advisory topic has this many subscriptions, e.g. "
+                        "a recorder that must not miss the first advisories",
+            integer_range=[IntegerRange(from_value=0, to_value=100, step=1)]))
         value = lambda name: self.get_parameter(name).value  # noqa: E731
         self.runway_available_ft = value("runway_available_ft")
+        self.wait_for_subscribers = value("wait_for_subscribers")
         self.stale_timeout_s = value("stale_timeout_s")
         self.replan_timeout_s = value("replan_timeout_s")
         self.replan_max_iterations = value("replan_max_iterations")
@@ -206,6 +213,7 @@ class AdvisorNode(Node):
                                         " ft, field length required "
                                         + (f"{required:.0f} ft" if required is not None else "none (no TDP works)"))
                 self.get_logger().info(self.plan_detail)
+                self._wait_for_subscribers()
                 self.published_index = 0
                 self._publish_precomputed(0)  # for a failure at brake release, until states arrive
             elif kind == "replanned":
@@ -238,9 +246,10 @@ class AdvisorNode(Node):
         latency = time.monotonic() - failure["detected"]
         with self.lock:
             self.plan_status = Advisory.PLAN_REPLANNED
+            how = (f"{result.iterations} iterations, from {result.warm_from}" if result.warm_from
+                   else result.detail or result.solver_status)
             self.plan_detail = (f"{result.kind.upper()} re-planned from the actual state in {latency * 1e3:.0f} ms "
-                                f"({result.iterations} iterations, from {result.warm_from}): runway required "
-                                f"{result.runway_required_ft:.0f} ft")
+                                f"({how}): runway required {result.runway_required_ft:.0f} ft")
         self.get_logger().info(self.plan_detail)
 
     def _fly_fallback(self, reason: str) -> None:
@@ -260,6 +269,16 @@ class AdvisorNode(Node):
         self.publish_health(level="warn", text=self.plan_detail)
 
     # --- publishing ------------------------------------------------------------------------------
+    def _wait_for_subscribers(self) -> None:
+        waited_until = time.monotonic() + SUBSCRIBER_WAIT_S
+        while (self.advisory_publisher.get_subscription_count() < self.wait_for_subscribers
+               and time.monotonic() < waited_until and self.running):
+            time.sleep(0.01)
+        count = self.advisory_publisher.get_subscription_count()
+        if count < self.wait_for_subscribers:
+            self.get_logger().warning(f"{count} of wait_for_subscribers = {self.wait_for_subscribers} subscriptions "
+                                      f"to the advisory topic after {SUBSCRIBER_WAIT_S:g} s; going on")
+
     def _publish_precomputed(self, index: int) -> None:
         entry = self.plan["curve"][index]
         stamp = self.get_clock().now().to_msg()
