@@ -10,11 +10,17 @@ import study_speed
 import tdp_speed
 import ros_latency
 
-results = {"machine": {"python": platform.python_version(), "processor": platform.processor(),
-                       "date": time.strftime("%Y-%m-%d %H:%M")}}
-results["solver_speed"] = solver_speed.main()
-results["study_speed"] = study_speed.main()
-results["tdp_speed"] = tdp_speed.main()
-results["ros_latency"] = ros_latency.main()
-Path(__file__).with_name("results.json").write_text(json.dumps(results, indent=2, default=str))
-print("wrote bench/results.json")
+
+def main() -> None:
+    results = {"machine": {"python": platform.python_version(), "processor": platform.processor(),
+                           "date": time.strftime("%Y-%m-%d %H:%M")}}
+    results["solver_speed"] = solver_speed.main()
+    results["study_speed"] = study_speed.main()
+    results["tdp_speed"] = tdp_speed.main()
+    results["ros_latency"] = ros_latency.main()
+    Path(__file__).with_name("results.json").write_text(json.dumps(results, indent=2, default=str))
+    print("wrote bench/results.json")
+
+
+if __name__ == "__main__":  # the benchmarks start processes by spawning, which imports this module again
+    main()

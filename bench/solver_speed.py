@@ -25,14 +25,15 @@ started = time.perf_counter()
 from tiltrotor_advisor.optimal_takeoff import optimizer
 from tiltrotor_advisor.parameters import Parameters
 from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
+imported = time.perf_counter()
 p = Parameters(); ic = initial_condition(TakeoffProcedure(), p)
 ready = time.perf_counter()
 opt = optimizer({kind!r}, {transcription!r}, 20)
 solution, _ = opt.solve(ic, p, check=False)
 done = time.perf_counter()
-print(json.dumps({{"model_s": ready - started, "build_s": opt.build_time_s, "solve_s": solution.solve_time_s,
-                  "cold_s": done - ready, "iterations": solution.iterations, "status": solution.status,
-                  "runway_ft": solution.runway_ft}}))
+print(json.dumps({{"import_s": imported - started, "initial_condition_s": ready - imported,
+                  "build_s": opt.build_time_s, "solve_s": solution.solve_time_s, "cold_s": done - ready,
+                  "iterations": solution.iterations, "status": solution.status, "runway_ft": solution.runway_ft}}))
 """
 
 
@@ -43,10 +44,12 @@ def _fresh_process(kind: str, transcription: str, environment: dict | None = Non
 
 
 def first_compile() -> dict:
-    """A fresh process with an empty cache: generating and compiling the per-point functions (compiled.py)."""
+    """A fresh process with an empty cache: generating and compiling the trim and pilot-delay functions (in
+    the initial condition) and the per-point ODE functions (in the build) (compiled.py)."""
     with tempfile.TemporaryDirectory() as cache:
         run = _fresh_process("cto", "radau", {"TILTROTOR_CACHE_DIR": cache})
-    return {"build_with_compile_s": run["build_s"], "note": "once per machine and model version (one ODE kind)"}
+    return {"build_with_compile_s": run["build_s"], "initial_condition_with_compile_s": run["initial_condition_s"],
+            "note": "once per machine and model version (one ODE kind)"}
 
 
 def cold(kind: str, transcription: str, repeats: int = 3, environment: dict | None = None) -> dict:
@@ -54,7 +57,10 @@ def cold(kind: str, transcription: str, repeats: int = 3, environment: dict | No
     return {"median_cold_s": statistics.median(r["cold_s"] for r in runs),
             "median_build_s": statistics.median(r["build_s"] for r in runs),
             "median_first_solve_s": statistics.median(r["solve_s"] for r in runs),
-            "model_and_initial_condition_s": statistics.median(r["model_s"] for r in runs),
+            "import_s": statistics.median(r["import_s"] for r in runs),
+            "initial_condition_s": statistics.median(r["initial_condition_s"] for r in runs),
+            "median_cold_with_initial_condition_s": statistics.median(r["initial_condition_s"] + r["cold_s"]
+                                                                      for r in runs),
             "iterations": runs[0]["iterations"], "status": runs[0]["status"], "runway_ft": runs[0]["runway_ft"]}
 
 
@@ -126,8 +132,9 @@ TARGETS = {"cold_s": 0.5, "warm_s": 0.05, "baseline_ratio": 20.0}
 
 def main() -> dict:
     figures = {"first_compile": first_compile()}
-    print(f"first build with compiling (empty cache): {figures['first_compile']['build_with_compile_s']:.1f} s",
-          flush=True)
+    print(f"first run with compiling (empty cache): trim and pilot delay "
+          f"{figures['first_compile']['initial_condition_with_compile_s']:.1f} s, ODE "
+          f"{figures['first_compile']['build_with_compile_s']:.1f} s", flush=True)
     vm = cold("cto", "radau", repeats=1, environment={"TILTROTOR_COMPILE": "0"})
     figures["cto_radau_virtual_machine"] = vm
     print(f"cto_radau without compiling (CasADi virtual machine): cold {vm['median_cold_s']:.2f} s "
@@ -140,7 +147,9 @@ def main() -> dict:
             entry["meets_warm_target"] = entry["median_warm_s"] < TARGETS["warm_s"]
             others = ", ".join(f"{name} {c['median_s'] * 1000:.0f} ms / {c['iterations']} it"
                                for name, c in entry["warm_cases"].items())
-            print(f"{key}: cold {entry['median_cold_s']:.3f} s (build {entry['median_build_s']:.3f} s), "
+            print(f"{key}: cold {entry['median_cold_s']:.3f} s (build {entry['median_build_s']:.3f} s; with the "
+                  f"initial condition {entry['median_cold_with_initial_condition_s']:.3f} s, after "
+                  f"{entry['import_s']:.2f} s of imports), "
                   f"{entry['iterations']} iterations; warm {others}; runway {entry['runway_ft']:.1f} ft", flush=True)
         base = slsqp_baseline(kind)
         base["meets_ratio_target"] = base["speed_ratio"] >= TARGETS["baseline_ratio"]

@@ -39,13 +39,15 @@ def main() -> dict:
                "solves_warm_process": again["solves"],
                "per_solve_s_warm_process_jobs_1": again_1["wall_time_s"] / max(again_1["solves"], 1),
                "not_possible": sum(1 for e in again["curve"] for p in ("cto", "rto") if e[f"{p}_status"] != "optimal"),
-               "meets_target": again["wall_time_s"] < TARGET_S}
+               "meets_target_fresh_process": result["wall_time_s"] < TARGET_S,
+               "meets_target_warm_process": again["wall_time_s"] < TARGET_S}
     print(f"tiltrotor tdp (--jobs 2): {command_wall:.1f} s wall (curve {result['wall_time_s']:.1f} s), "
           f"{figures['points']} failure points, {figures['solves']} solves; --jobs 1: {command_wall_1:.1f} s "
           f"(curve {result_1['wall_time_s']:.1f} s); again in the same process: {again['wall_time_s']:.1f} s with 2 "
           f"jobs, {again_1['wall_time_s']:.1f} s with 1 (14,100 lb after 14,000; "
-          f"{figures['per_solve_s_warm_process_jobs_1']:.2f} s per solve); target {TARGET_S:.0f} s: "
-          f"{'met' if figures['meets_target'] else 'not met'}", flush=True)
+          f"{figures['per_solve_s_warm_process_jobs_1']:.2f} s per solve); target {TARGET_S:.0f} s for the curve: "
+          f"{'met' if figures['meets_target_fresh_process'] else 'not met'} in a fresh process, "
+          f"{'met' if figures['meets_target_warm_process'] else 'not met'} in a warm one", flush=True)
     return figures
 
 
