@@ -121,7 +121,7 @@ def slsqp_baseline(kind: str) -> dict:
     objective, *_ = opt.report(result.x, param)
     violation = float(np.max(np.r_[np.abs(g(result.x)[equal] - lbg[equal]), 0.0]))
     return {"slsqp_s": elapsed, "slsqp_success": bool(result.success), "slsqp_message": result.message,
-            "slsqp_iterations": int(result.nit), "slsqp_runway_ft": float(np.ravel(objective)[0]),
+            "slsqp_iterations": int(result.nit), "slsqp_runway_ft": float(objective),
             "slsqp_max_equality_violation": violation,
             "ipopt_paper_s": ipopt.solve_time_s, "ipopt_paper_runway_ft": ipopt.runway_ft,
             "ipopt_iterations": ipopt.iterations, "speed_ratio": elapsed / ipopt.solve_time_s}
