@@ -110,3 +110,18 @@ def test_two_processes_solve_the_same_chains_to_the_same_answers():
         for problem in ("cto", "rto"):
             assert a[f"{problem}_status"] == b[f"{problem}_status"] == "optimal"
             assert b[f"{problem}_runway_ft"] == pytest.approx(a[f"{problem}_runway_ft"], abs=0.01)
+
+
+def test_a_ground_cto_not_solved_within_its_cap_counts_as_not_possible_below_too(monkeypatch):
+    from tiltrotor_advisor import decision_point
+    monkeypatch.setattr(decision_point, "GROUND_CTO_MAX_ITERATIONS", 2)  # no ground CTO converges in 2
+    cases = failure_cases(TakeoffProcedure(), ground_speeds_kn=(30.0, 36.0), heights_ft=(0.0,))
+    curve = decision_point.decision_curve(Parameters(), cases=cases)
+    ground = {round(e["speed_kn"]): e for e in curve if e["phase"] == "ground"}
+    assert ground[36]["cto_status"] == "failed" and ground[36]["cto"]["iterations"] == 2
+    assert "within 2 IPOPT iterations" in ground[36]["cto"]["reason"]
+    assert ground[30]["cto_status"] == "failed" and ground[30]["cto"]["iterations"] == 0
+    assert "not possible at 36 kn already" in ground[30]["cto"]["reason"]
+    climb = next(e for e in curve if e["phase"] == "climb")
+    assert climb["cto_status"] == "optimal" and climb["cto"]["iterations"] > 2  # the cap is for the ground only
+    assert decide(curve)["tdp"]["distance_ft"] >= ground[36]["failure_distance_ft"]  # reject where CTO is not possible

@@ -36,6 +36,7 @@ from .trim import TrimError
 BRAKING_G = 0.2  # a_b of eq. (42)
 SCREEN_HEIGHT_FT = 35.0  # the end of the takeoff, as eq. (35)
 TIE_FT = 0.5  # field lengths this close count as equal when choosing the TDP
+GROUND_CTO_MAX_ITERATIONS = 300  # feasible ground CTOs take 11-25 warm iterations, infeasibility verdicts 140-500
 DEFAULT_GROUND_SPEEDS_KN = (20.0, 24.0, 28.0, 31.0, 34.0, 36.0, 38.0, 39.0)
 DEFAULT_HEIGHTS_FT = tuple(np.arange(0.0, 40.1, 2.5))
 _CHAIN_STARTS: dict = {}  # (problem, governor) -> warm start of the last analysis' first climb point
@@ -73,7 +74,7 @@ def ground_rto_runway_ft(case: FailureCase, procedure: TakeoffProcedure, params:
     return case.distance_ft + v * t_d + 0.5 * a * t_d ** 2 + v_end ** 2 / (2 * BRAKING_G * GRAVITY_FT_S2)
 
 
-def _solve(problem, case, params, governor, warm, check, keep=False):
+def _solve(problem, case, params, governor, warm, check, keep=False, max_iterations=None):
     """(summary, warm start for the next point): from the neighbour's solution; if that fails, from the profile
     guess; the first point of a chain with both starts of solve.py.  ``keep``: the summary also holds the
     trajectory and the warm start (for the advisor, which flies and re-plans from them)."""
@@ -84,14 +85,19 @@ def _solve(problem, case, params, governor, warm, check, keep=False):
         return {"status": "infeasible", "runway_ft": None, "iterations": 0, "reason": str(error)}, warm
     if warm is not None:
         report, warm_next = solve_case(problem, case.procedure, params, governor, warm=warm, initial=initial,
-                                       with_warm=True, check=check)
+                                       with_warm=True, check=check, max_iterations=max_iterations)
         if report["status"] == "optimal":
             return _summary(report, keep and warm_next), warm_next
         if report["status"] == "infeasible":  # IPOPT's local certificate, from a feasible neighbour's solution
             return _summary(report, keep and warm_next), warm
     report, warm_next = solve_case(problem, case.procedure, params, governor, initial=initial, with_warm=True,
-                                   check=check, starts="all" if warm is None else "profile")
-    return _summary(report, keep and warm_next), (warm_next if report["status"] == "optimal" else warm)
+                                   check=check, starts="all" if warm is None else "profile",
+                                   max_iterations=max_iterations if warm is not None else None)
+    summary = _summary(report, keep and warm_next)
+    if max_iterations is not None and report["status"] == "failed":
+        summary["reason"] = (f"no solution within {max_iterations} IPOPT iterations from either start "
+                             f"({report['solver_status']}): treated as not possible")
+    return summary, (warm_next if report["status"] == "optimal" else warm)
 
 
 def _summary(report: dict, warm=None) -> dict:
@@ -122,17 +128,25 @@ def _climb_chain(problem: str, cases: list[FailureCase], indices: list[int], par
 
 
 def _cto_chains(cases, climb, ground, params, governor, check, keep) -> dict:
-    """The CTO up the climb, then down the ground roll from the CTO at lift-off."""
+    """The CTO up the climb, then down the ground roll from the CTO at lift-off.
+
+    On the ground the chain walks towards the speed where lifting off at once stops being possible; a
+    solve there may need IPOPT's restoration phase for thousands of iterations (and fail even so), so
+    each is capped at GROUND_CTO_MAX_ITERATIONS: a point not solved within it counts as not possible
+    (status ``failed``, the conservative side for the decision), as do the slower points after it.
+    """
     results, warm = _climb_chain("cto", cases, climb, params, governor, check, keep)
     impossible_below = None
     for i in reversed(ground):  # from lift-off speed downwards
         if impossible_below is not None:  # lifting off slower with less speed and the same power: no better
-            results[i] = {"status": "infeasible", "runway_ft": None, "iterations": 0,
-                          "reason": f"not possible at {impossible_below:g} kn already"}
+            speed, status = impossible_below
+            results[i] = {"status": status, "runway_ft": None, "iterations": 0,
+                          "reason": f"not possible at {speed:g} kn already"}
             continue
-        results[i], warm = _solve("cto", cases[i], params, governor, warm, check, keep)
-        if results[i]["status"] == "infeasible":
-            impossible_below = cases[i].speed_kn
+        results[i], warm = _solve("cto", cases[i], params, governor, warm, check, keep,
+                                  max_iterations=GROUND_CTO_MAX_ITERATIONS)
+        if results[i]["status"] in ("infeasible", "failed"):
+            impossible_below = (cases[i].speed_kn, results[i]["status"])
     return results
 
 

@@ -85,19 +85,21 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
 def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, governor: str = "off",
                rate_limit_scale: float = 1.0, nodes: int = 21, transcription: str = "radau", warm=None,
                initial: InitialCondition | None = None, with_warm: bool = False, check: bool = True,
-               starts: str = "all"):
+               starts: str = "all", max_iterations: int | None = None):
     """Solve one CTO or RTO case and return the report (a JSON-ready dict); optionally the warm start too.
 
     With ``warm`` (a neighbouring solution) only that start is used, as sweeps
     and on-line re-planning do; without it, two starts (see _solve_multistart),
     or with ``starts="profile"`` the profile guess alone.  ``check`` re-flies the
-    answer (resimulation.py).
+    answer (resimulation.py).  ``max_iterations`` caps IPOPT (warm or profile start only): a solve that
+    reaches it is reported ``failed``.
     """
     initial = initial or initial_condition(procedure, params)
     opt = optimizer(problem, transcription, nodes - 1)
     started = time.perf_counter()
     if warm is not None or starts == "profile":
-        solution, warm_next = opt.solve(initial, params, governor, rate_limit_scale, warm=warm, check=check)
+        solution, warm_next = opt.solve(initial, params, governor, rate_limit_scale, warm=warm, check=check,
+                                        max_iterations=max_iterations)
         start = "warm start" if warm is not None else "profile guess"
         attempts = [(start, solution, warm_next)]
     else:
