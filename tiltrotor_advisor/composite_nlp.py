@@ -86,8 +86,8 @@ class CompositeNlp:
         first = [ev.first() for ev in evaluations]
         points = [point for _, point in first]
         # d E_i / d w = D_i Z_i, one block per evaluation, so a derivative computes only the blocks it needs
-        DZ = [ca.mtimes(ev.block_jacobian(point), self._constant_jacobian(ca.vec(ev.inputs)))
-              for ev, point in zip(evaluations, points)]
+        Zs = [self._constant_jacobian(ca.vec(ev.inputs)) for ev in evaluations]
+        DZ = [ca.mtimes(ev.block_jacobian(point), Z_i) for ev, point, Z_i in zip(evaluations, points, Zs)]
 
         self.f, self.g = self.substitute(f, g)
         self.nlp = {"x": w, "p": p, "f": self.f, "g": self.g}
@@ -115,7 +115,7 @@ class CompositeNlp:
             point_hessians.append(ev.block_hessian(point, nu_ev))
             offset += size
         DZ_all = ca.vertcat(*DZ)
-        Z = ca.vertcat(*[self._constant_jacobian(ca.vec(ev.inputs)) for ev in evaluations])
+        Z = ca.vertcat(*Zs)
         cross = ca.mtimes(L_wE, DZ_all)
         hessian = (L_ww + cross + cross.T + ca.mtimes([DZ_all.T, L_EE, DZ_all])
                    + ca.mtimes([Z.T, ca.diagcat(*point_hessians), Z]))
