@@ -164,3 +164,56 @@ def test_a_damaged_cached_library_is_rebuilt(tmp_path, monkeypatch, capsys):
     assert built == [True] and g.class_name() == "External"
     assert np.allclose(np.array(g([2.0, 3.0])).ravel(), [4.0, 9.0])
     assert "does not load" in capsys.readouterr().err
+
+
+def test_a_memoized_function_returns_its_values_and_reuses_only_recent_results(tmp_path, monkeypatch):
+    monkeypatch.setenv("TILTROTOR_CACHE_DIR", str(tmp_path))
+    x, y = ca.SX.sym("x", 3), ca.SX.sym("y", 2)
+    reference = ca.Function("memo_test", [x, y], [ca.vertcat(x * y[0], ca.sin(x[0]) + y[1]), ca.exp(x)])
+    f, plain = compiled.library("memo_test", ["memo_test", "memo_plain"],
+                                lambda: [reference, ca.Function("memo_plain", [x], [2 * x])], memoized=("memo_test",))
+    assert np.allclose(np.array(plain([1.0, 2.0, 3.0])).ravel(), [2.0, 4.0, 6.0])  # the others as before
+
+    def counts():
+        return compiled.memo_counts("memo_test", "memo_test")
+
+    def check(xv, yv):
+        for got, want in zip(f(xv, yv), reference(xv, yv)):
+            assert np.array_equal(np.array(got), np.array(want))
+
+    a, b = (RNG.normal(size=3), RNG.normal(size=2)), (RNG.normal(size=3), RNG.normal(size=2))
+    calls, hits = counts()
+    check(*a)
+    check(*a)  # the same input bits again: served from the table
+    check(*b)
+    check(*a)
+    assert counts() == (calls + 4, hits + 2)
+    for _ in range(3 * compiled.MEMO_SLOTS):  # more inputs than slots: collisions recompute, values stay right
+        check(RNG.normal(size=3), RNG.normal(size=2))
+    calls, hits = counts()
+    check(*b)  # last seen more than MEMO_WINDOW calls ago: computed afresh
+    assert counts() == (calls + 1, hits)
+    # outputs not asked for (CasADi passes no buffer) are skipped, inputs not given are zeros
+    x_mx = ca.MX.sym("x", 3)
+    first_only = ca.Function("first_only", [x_mx], [f(x_mx, ca.DM.zeros(2))[0]])
+    xv = RNG.normal(size=3)
+    assert np.array_equal(np.array(first_only(xv)), np.array(reference(xv, np.zeros(2))[0]))
+
+
+def test_a_warm_solve_takes_the_hessian_s_first_pass_from_the_jacobian_s():
+    from tiltrotor_advisor.optimal_takeoff import optimizer
+    from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
+    if not compiled.compiling_enabled():
+        pytest.fail("this test needs the compiled model functions (gcc)")
+    params = Parameters()
+    opt = optimizer("cto", "radau", 20)
+    _, warm = opt.solve(initial_condition(TakeoffProcedure(), params), params, check=False)
+    heavier = params.with_values(weight_lb=14100.0)
+    calls, hits = compiled.memo_counts("ode_values", "ode_values_first")
+    solution, _ = opt.solve(initial_condition(TakeoffProcedure(), heavier), heavier, warm=warm, check=False)
+    new_calls, new_hits = compiled.memo_counts("ode_values", "ode_values_first")
+    hessians = opt.warm_solver.stats()["n_call_nlp_hess_l"]
+    assert solution.status == "optimal"
+    # each Hessian (and the Jacobian before it) finds the 60 collocation points of the accepted trial point
+    assert new_hits - hits >= 2 * 60 * hessians
+    assert new_calls - new_hits > calls - hits  # and the trial points were computed

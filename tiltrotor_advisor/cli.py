@@ -222,8 +222,7 @@ def cmd_study(args) -> int:
 
     started = time.perf_counter()
     from .transcription import takeoff_ode
-    for kind in ("rates", "values"):  # compile once here, before the workers would each do it
-        takeoff_ode().pointwise(kind)
+    takeoff_ode().pointwise("values")  # compile once here, before the workers would each do it
     records = run_sweep(selected, run_case, out, jobs=jobs, scheduler=args.scheduler, describe=describe,
                         cost=lambda case: case.nodes * (3 if case.transcription == "radau" else 1))
     command = ("tiltrotor study " + args.name + (f" --jobs {args.jobs}" if args.jobs else "")

@@ -63,10 +63,13 @@ def source_key() -> str:
     return digest.hexdigest()[:20]
 
 
-def library(name: str, names: list[str], build: Callable[[], list[ca.Function]]) -> list[ca.Function]:
+def library(name: str, names: list[str], build: Callable[[], list[ca.Function]],
+            memoized: tuple[str, ...] = ()) -> list[ca.Function]:
     """The Functions ``names`` from the cached library ``name``; ``build()`` makes them (as SX) on a miss.
 
-    Falls back to the SX Functions themselves if compiling is off or fails.
+    The compiled versions of the Functions named in ``memoized`` keep their
+    recent results (``memo_source``).  Falls back to the SX Functions
+    themselves if compiling is off or fails.
     """
     if not compiling_enabled():
         return build()
@@ -79,7 +82,7 @@ def library(name: str, names: list[str], build: Callable[[], list[ca.Function]])
                   "rebuilding it", file=sys.stderr)
     functions = build()
     try:
-        _compile(functions, path)
+        _compile(functions, path, memoized)
         return [ca.external(n, str(path)) for n in names]
     except (OSError, subprocess.SubprocessError, RuntimeError) as error:
         print(f"tiltrotor_advisor: compiling {name} failed ({error}); using CasADi's virtual machine",
@@ -87,15 +90,151 @@ def library(name: str, names: list[str], build: Callable[[], list[ca.Function]])
         return functions
 
 
-def _compile(functions: list[ca.Function], path: Path) -> None:
+def _compile(functions: list[ca.Function], path: Path, memoized: tuple[str, ...] = ()) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=path.parent) as work:
         source = Path(work) / f"{path.stem}.c"
         generator = ca.CodeGenerator(source.name, {"with_header": False})
+        memos = []
         for f in functions:
-            generator.add(f)
+            if f.name() in memoized:
+                compute = ca.Function(f"{f.name()}_compute", f.sx_in(), f.call(f.sx_in()), f.name_in(), f.name_out())
+                generator.add(compute)
+                memos.append(memo_source(f.name(), compute))
+            else:
+                generator.add(f)
         generator.generate(work + os.sep)
+        if memos:
+            with open(source, "a") as code:
+                code.write("\n".join([MEMO_PRELUDE, *memos]))
         built = Path(work) / path.name
-        subprocess.run([_compiler(), *COMPILER_FLAGS, str(source), "-o", str(built)], check=True,
+        subprocess.run([_compiler(), *COMPILER_FLAGS, str(source), "-o", str(built), "-lpthread"], check=True,
                        capture_output=True, timeout=COMPILE_TIMEOUT_S)
         os.replace(built, path)  # atomic: a parallel process sees the whole library or none
+
+
+# --- memoized Functions ---------------------------------------------------------------------------------------
+# IPOPT asks for the constraint Jacobian and then for the Hessian of the Lagrangian at the same point; both
+# need the first pass of the model at every collocation point (composite_nlp.py, expansion.py), its costliest
+# part.  A memoized Function keeps, per thread, its recent results in a table of MEMO_SLOTS entries indexed by
+# a hash of the input values and returns one when called again with bit-identical inputs within MEMO_WINDOW
+# calls, so the Hessian reuses the Jacobian's first pass (61 calls apart at 20 intervals) but a later solve
+# that happens to pass the same points (a benchmark repeating one solve) computes them afresh.  The results
+# are always those of the Function.
+MEMO_SLOTS = 2048
+MEMO_WINDOW = 512
+
+MEMO_PRELUDE = r"""
+#include <pthread.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+"""
+
+_MEMO_TEMPLATE = r"""
+/* {name}: {compute} with a per-thread table of its recent results, keyed by the exact input values */
+typedef struct {{ uint64_t stamp; casadi_real in[{n_in}]; casadi_real out[{n_out}]; }} {name}_slot;
+typedef struct {{ uint64_t calls, hits; {name}_slot slots[{slots}]; }} {name}_table;
+static pthread_key_t {name}_key;
+static pthread_once_t {name}_once = PTHREAD_ONCE_INIT;
+static void {name}_make_key(void) {{ pthread_key_create(&{name}_key, free); }}
+/* calls and memo hits so far in the calling thread (for tests and benchmarks) */
+CASADI_SYMBOL_EXPORT void {name}_memo_counts(uint64_t* calls, uint64_t* hits) {{
+  {name}_table* table;
+  pthread_once(&{name}_once, {name}_make_key);
+  table = ({name}_table*) pthread_getspecific({name}_key);
+  *calls = table ? table->calls : 0;
+  *hits = table ? table->hits : 0;
+}}
+static const casadi_int {name}_in_sizes[{n_args}] = {{{in_sizes}}};
+static const casadi_int {name}_out_sizes[{n_results}] = {{{out_sizes}}};
+
+CASADI_SYMBOL_EXPORT int {name}(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w,
+                                int mem) {{
+  casadi_real key[{n_in}];
+  const casadi_real* compute_arg[{n_args}];
+  casadi_real* compute_res[{n_results}];
+  casadi_int i, offset = 0;
+  uint64_t hash = 1469598103934665603ULL, bits;
+  {name}_table *table;
+  {name}_slot *slot;
+  for (i = 0; i < {n_args}; ++i) {{
+    if (arg[i]) memcpy(key + offset, arg[i], {name}_in_sizes[i] * sizeof(casadi_real));
+    else memset(key + offset, 0, {name}_in_sizes[i] * sizeof(casadi_real));
+    offset += {name}_in_sizes[i];
+  }}
+  for (i = 0; i < {n_in}; ++i) {{
+    memcpy(&bits, key + i, sizeof bits);
+    hash = (hash ^ bits) * 1099511628211ULL;
+  }}
+  pthread_once(&{name}_once, {name}_make_key);
+  table = ({name}_table*) pthread_getspecific({name}_key);
+  if (!table) {{
+    table = ({name}_table*) calloc(1, sizeof({name}_table));
+    if (!table || pthread_setspecific({name}_key, table)) {{ free(table); return 1; }}
+  }}
+  table->calls++;  /* stamps start at 1: a zero stamp is an empty slot */
+  slot = table->slots + ((hash ^ (hash >> 29)) & {mask});
+  if (!slot->stamp || table->calls - slot->stamp > {window} || memcmp(slot->in, key, sizeof key) != 0) {{
+    slot->stamp = 0;
+    memcpy(slot->in, key, sizeof key);
+    offset = 0;
+    for (i = 0; i < {n_args}; ++i) {{ compute_arg[i] = slot->in + offset; offset += {name}_in_sizes[i]; }}
+    offset = 0;
+    for (i = 0; i < {n_results}; ++i) {{ compute_res[i] = slot->out + offset; offset += {name}_out_sizes[i]; }}
+    if ({compute}(compute_arg, compute_res, iw, w, mem)) return 1;
+  }} else {{
+    table->hits++;
+  }}
+  slot->stamp = table->calls;
+  offset = 0;
+  for (i = 0; i < {n_results}; ++i) {{
+    if (res[i]) memcpy(res[i], slot->out + offset, {name}_out_sizes[i] * sizeof(casadi_real));
+    offset += {name}_out_sizes[i];
+  }}
+  return 0;
+}}
+CASADI_SYMBOL_EXPORT int {name}_checkout(void) {{ return {compute}_checkout(); }}
+CASADI_SYMBOL_EXPORT void {name}_release(int mem) {{ {compute}_release(mem); }}
+CASADI_SYMBOL_EXPORT void {name}_incref(void) {{ {compute}_incref(); }}
+CASADI_SYMBOL_EXPORT void {name}_decref(void) {{ {compute}_decref(); }}
+CASADI_SYMBOL_EXPORT casadi_int {name}_n_in(void) {{ return {compute}_n_in(); }}
+CASADI_SYMBOL_EXPORT casadi_int {name}_n_out(void) {{ return {compute}_n_out(); }}
+CASADI_SYMBOL_EXPORT casadi_real {name}_default_in(casadi_int i) {{ return {compute}_default_in(i); }}
+CASADI_SYMBOL_EXPORT const char* {name}_name_in(casadi_int i) {{ return {compute}_name_in(i); }}
+CASADI_SYMBOL_EXPORT const char* {name}_name_out(casadi_int i) {{ return {compute}_name_out(i); }}
+CASADI_SYMBOL_EXPORT const casadi_int* {name}_sparsity_in(casadi_int i) {{ return {compute}_sparsity_in(i); }}
+CASADI_SYMBOL_EXPORT const casadi_int* {name}_sparsity_out(casadi_int i) {{ return {compute}_sparsity_out(i); }}
+CASADI_SYMBOL_EXPORT int {name}_work(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw, casadi_int *sz_w) {{
+  return {compute}_work(sz_arg, sz_res, sz_iw, sz_w);
+}}
+CASADI_SYMBOL_EXPORT int {name}_work_bytes(casadi_int *sz_arg, casadi_int* sz_res, casadi_int *sz_iw,
+                                           casadi_int *sz_w) {{
+  return {compute}_work_bytes(sz_arg, sz_res, sz_iw, sz_w);
+}}
+"""
+
+
+def memo_counts(library_name: str, function_name: str) -> tuple[int, int]:
+    """(calls, memo hits) of a memoized compiled Function so far in the calling thread."""
+    import ctypes
+    path = cache_dir() / f"{library_name}_{source_key()}.so"
+    counts = getattr(ctypes.CDLL(str(path)), f"{function_name}_memo_counts")
+    calls, hits = ctypes.c_uint64(), ctypes.c_uint64()
+    counts(ctypes.byref(calls), ctypes.byref(hits))
+    return calls.value, hits.value
+
+
+def memo_source(name: str, compute: ca.Function) -> str:
+    """C code of the memoized Function ``name`` around the generated ``compute`` (dense inputs and outputs,
+    no calls of its own: its argument arrays are exactly its inputs and outputs)."""
+    if compute.sz_arg() != compute.n_in() or compute.sz_res() != compute.n_out():
+        raise ValueError(f"{compute.name()} needs scratch argument arrays; it cannot be memoized")
+    in_sizes = [compute.nnz_in(i) for i in range(compute.n_in())]
+    out_sizes = [compute.nnz_out(i) for i in range(compute.n_out())]
+    if in_sizes != [compute.numel_in(i) for i in range(compute.n_in())]:
+        raise ValueError(f"{compute.name()} has sparse inputs; it cannot be memoized")
+    return _MEMO_TEMPLATE.format(name=name, compute=compute.name(), n_in=sum(in_sizes), n_out=sum(out_sizes),
+                                 n_args=len(in_sizes), n_results=len(out_sizes), slots=MEMO_SLOTS,
+                                 mask=MEMO_SLOTS - 1, window=MEMO_WINDOW, in_sizes=", ".join(map(str, in_sizes)),
+                                 out_sizes=", ".join(map(str, out_sizes)))

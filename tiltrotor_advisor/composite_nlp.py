@@ -89,10 +89,12 @@ class CompositeNlp:
         Zs = [self._constant_jacobian(ca.vec(ev.inputs)) for ev in evaluations]
         DZ = [ca.mtimes(ev.block_jacobian(point), Z_i) for ev, point, Z_i in zip(evaluations, points, Zs)]
 
-        self.f, self.g = self.substitute(f, g)
-        self.nlp = {"x": w, "p": p, "f": self.f, "g": self.g}
-        # inside the derivative Functions the values come from the first pass, which computes them anyway
+        # f and g take their values from the first pass too: it costs more than the value alone, but IPOPT asks
+        # for the Jacobian and the Hessian at the point whose g it has just accepted, and a memoized first pass
+        # (compiled.py) then serves all three
         from_first = [ca.vec(value) for value, _ in first]
+        self.f, self.g = self.substitute(f, g, values=from_first)
+        self.nlp = {"x": w, "p": p, "f": self.f, "g": self.g}
 
         f_w, g_w = self.substitute(ca.jacobian(f, w), ca.jacobian(g, w), values=from_first)
         grad_f, jac_g = f_w, g_w

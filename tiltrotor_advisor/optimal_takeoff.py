@@ -38,6 +38,9 @@ FINAL_TIME_RANGE_S = (0.5, 40.0)
 # tighter push (1e-9) made the first steps too short to use: 12-16 instead of 10-11 iterations for a
 # 100 lb weight change, 33-69 instead of 13-15 for 500 lb (docs/benchmarks.md).
 WARM_START_BOUND_PUSH = 1e-2
+# IPOPT's tolerance (scaled NLP error) for a warm re-solve; a cold solve uses 1e-9.  From a neighbour the last
+# decade costs one or two more iterations and moves the runway by less than 2e-5 ft (docs/benchmarks.md).
+WARM_START_TOLERANCE = 1e-7
 # MUMPS on these KKT systems (about 1,270 rows, 13,000 nonzeros): the QAMD ordering and no MUMPS scaling
 # (the variables are scaled already, MODEL.md section 5) factorise in about 60 % of the default's time, with
 # the same iterates (docs/benchmarks.md).
@@ -161,6 +164,7 @@ class TakeoffOptimizer:
         if self._warm_solver is None:
             push = WARM_START_BOUND_PUSH
             options = {**self._options, "ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-6,
+                       "ipopt.tol": WARM_START_TOLERANCE,
                        "ipopt.warm_start_bound_push": push, "ipopt.warm_start_bound_frac": push,
                        "ipopt.warm_start_slack_bound_push": push, "ipopt.warm_start_slack_bound_frac": push,
                        "ipopt.warm_start_mult_bound_push": push}

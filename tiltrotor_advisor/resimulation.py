@@ -46,8 +46,9 @@ def resimulate(transcription, values: list, parameters: np.ndarray) -> dict:
     integrator = _interval_integrator(radau)
     y = initial_bar.copy() if radau else initial_bar[:N_STATES].copy()
     flown = [y * (SCALE if radau else SCALE[:N_STATES])]
+    controls = transcription.interval_rates(initial_bar, values) if radau else values[1]
     for k in range(n):
-        control = values[1][:, k]
+        control = controls[:, k]
         y = np.array(integrator(x0=y, p=np.r_[k * length, length, control, P])["xf"]).ravel()
         flown.append(y * (SCALE if radau else SCALE[:N_STATES]))
     flown = np.array(flown).T

@@ -1,17 +1,19 @@
 """How the takeoff ODE is discretised, kept apart from what is optimised (optimal_takeoff.py).
 
-The ODE is the model of dynamics.py with the three controls carried as
-states ("control states": CTbar, sbar and the nacelle angle of MODEL.md
-section 5), driven by their rates, so the rate limits of eq. (33) become
-bounds.  Time is tau = 0.01 Omega0 t and the variables are scaled as in
-MODEL.md section 5 (w, u by Omega0 R / 100, q by Omega0 / 100, Omega by
-Omega0, h and x by R), with the nominal Omega0 and R as fixed numbers.
+The ODE is the model of dynamics.py in scaled quantities: time is
+tau = 0.01 Omega0 t and the variables are scaled as in MODEL.md section 5
+(w, u by Omega0 R / 100, q by Omega0 / 100, Omega by Omega0, h and x by R;
+the controls as CTbar, sbar and the nacelle angle), with the nominal Omega0
+and R as fixed numbers.  The ``rates`` form carries the three controls as
+states driven by their rates (the re-simulation flies it); the transcriptions
+use the ``values`` form, the controls given.
 
 Two transcriptions give the same pieces to the problem:
 
 * ``radau`` (default): Legendre-Gauss-Radau collocation of degree 3 on N equal
-  intervals with piecewise-constant rates, so the controls are continuous
-  and piecewise linear;
+  intervals, the controls continuous and linear inside each interval (their
+  values at the interval ends are the variables, the rate limits bound
+  their change over an interval);
 * ``paper``: the reference paper's scheme, states piecewise linear between
   N + 1 equally spaced nodes (21 by default), dynamics imposed at
   mid-intervals, controls piecewise constant with the rate limits on the
@@ -130,7 +132,8 @@ class TakeoffOde:
             names = [f"ode_{kind}_{part}" for part in ("value", "first", "jacobian", "hessian")]
             functions = compiled.library(f"ode_{kind}", names + [f"ode_{kind}_evaluator"],
                                          lambda: self._pointwise_sx(kind, names)
-                                         + [self._function(kind, DIRECT, f"ode_{kind}_evaluator")])
+                                         + [self._function(kind, DIRECT, f"ode_{kind}_evaluator")],
+                                         memoized=(names[1],))  # the first pass: Jacobian, then Hessian
             self._pointwise[kind] = (Pointwise(*functions[:4]), functions[4])
         return self._pointwise[kind]
 
@@ -181,6 +184,17 @@ class Discretisation:
 
 
 class RadauTranscription:
+    """Legendre-Gauss-Radau collocation of the seven states; the controls linear inside each interval.
+
+    The variables are the states at the collocation points and the control
+    values at the interval ends (the first end is the end-of-delay control).
+    A control is linear inside its interval, so the rate limits (33) are
+    constraints on the change over each interval, and the controls need no
+    collocation of their own: the same NLP as carrying them as states driven
+    by piecewise-constant rates, with 9 variables and 9 equalities fewer per
+    interval.
+    """
+
     name = "radau"
     degree = 3
 
@@ -192,45 +206,59 @@ class RadauTranscription:
     def build(self, initial_bar: ca.MX, P: ca.MX) -> Discretisation:
         n, d = self.intervals, self.degree
         tau_f = ca.MX.sym("tau_f")
-        Y = ca.MX.sym("Y", AUGMENTED, n * d)  # collocation points; the last of each interval is its end
-        V = ca.MX.sym("V", N_CONTROLS, n)
+        X = ca.MX.sym("X", N_STATES, n * d)  # collocation points; the last of each interval is its end
+        U = ca.MX.sym("U", N_CONTROLS, n)  # controls at the interval ends
         h = tau_f / n
+        ends = ca.horzcat(initial_bar[N_STATES:], U)
         taus = ca.horzcat(*[(k + self.points[j]) * h for k in range(n) for j in range(d)])
-        V_points = ca.horzcat(*[V[:, k] for k in range(n) for _ in range(d)])
-        ode_at_points, dY, _ = takeoff_ode().evaluation("rates", "ode_at_collocation_points", Y, V_points,
+        U_points = ca.horzcat(*[ends[:, k] + float(self.points[j]) * (ends[:, k + 1] - ends[:, k])
+                                for k in range(n) for j in range(d)])
+        ode_at_points, dX, _ = takeoff_ode().evaluation("values", "ode_at_collocation_points", X, U_points,
                                                         taus, P)
         equalities = []
         for k in range(n):
-            start = initial_bar if k == 0 else Y[:, k * d - 1]
-            block = [start] + [Y[:, k * d + j] for j in range(d)]
+            start = initial_bar[:N_STATES] if k == 0 else X[:, k * d - 1]
+            block = [start] + [X[:, k * d + j] for j in range(d)]
             for r in range(d):
                 slope = sum(float(self.C[j, r]) * block[j] for j in range(d + 1))
-                equalities.append(slope - h * dY[:, k * d + r])
+                equalities.append(slope - h * dX[:, k * d + r])
+        rate_constraints = ca.vec((ends[:, 1:] - ends[:, :-1]) / h)  # rows cycle CTbar, sbar, nacelle
         # the end point again on its own, so that the terminal rates (and the RTO objective) bring one point's
         # derivatives, not all of them, into the objective gradient
-        ode_at_end, _, dx_dt_end = takeoff_ode().evaluation("rates", "ode_at_final_point", Y[:, -1], V[:, -1],
+        ode_at_end, _, dx_dt_end = takeoff_ode().evaluation("values", "ode_at_final_point", X[:, -1], U[:, -1],
                                                             tau_f, P)
-        return Discretisation([(Y, "state"), (V, "rate"), (tau_f, "time")], ca.vertcat(*equalities),
-                              ca.MX(0, 1), Y[:, -1] * SCALE, dx_dt_end, tau_f * SECONDS_PER_TAU,
+        final = ca.vertcat(X[:, -1], U[:, -1]) * SCALE
+        return Discretisation([(X, "state7"), (U, "control"), (tau_f, "time")], ca.vertcat(*equalities),
+                              rate_constraints, final, dx_dt_end, tau_f * SECONDS_PER_TAU,
                               [ode_at_points, ode_at_end])
 
     def guess(self, profile, tau_f: float) -> list:
         """Values of every block from ``profile(fractions of t_f) -> scaled augmented states (10, n)``."""
-        fractions = self.node_fractions()
-        Y = profile(fractions)
-        ends = profile(np.arange(self.intervals + 1) / self.intervals)[N_STATES:]
-        V = np.diff(ends, axis=1) / (tau_f / self.intervals)
-        return [Y[:, 1:], V, np.array([tau_f])]
+        Y = profile(self.node_fractions())
+        ends = profile(np.arange(self.intervals + 1) / self.intervals)
+        return [Y[:N_STATES, 1:], ends[N_STATES:, 1:], np.array([tau_f])]
 
     def node_fractions(self) -> np.ndarray:
         """Fractions of t_f of the initial point and every collocation point."""
         n, d = self.intervals, self.degree
         return np.r_[0.0, [(k + self.points[j]) / n for k in range(n) for j in range(d)]]
 
+    def controls_at_points(self, initial_bar, values) -> np.ndarray:
+        """Scaled controls at the initial point and every collocation point (linear inside intervals)."""
+        ends = np.c_[initial_bar[N_STATES:], values[1]]
+        inside = [ends[:, k] + self.points[j] * (ends[:, k + 1] - ends[:, k])
+                  for k in range(self.intervals) for j in range(self.degree)]
+        return np.c_[ends[:, 0], np.array(inside).T]
+
     def trajectory_bar(self, initial_bar, values) -> tuple[np.ndarray, np.ndarray]:
         """(fractions of t_f, scaled augmented states) at the initial point and every collocation point."""
-        Y = values[0]
-        return self.node_fractions(), np.c_[initial_bar, Y]
+        states = np.c_[initial_bar[:N_STATES], values[0]]
+        return self.node_fractions(), np.r_[states, self.controls_at_points(initial_bar, values)]
+
+    def interval_rates(self, initial_bar, values) -> np.ndarray:
+        """Scaled control rates (per tau) of every interval."""
+        ends = np.c_[initial_bar[N_STATES:], values[1]]
+        return np.diff(ends, axis=1) / (float(np.ravel(values[-1])[0]) / self.intervals)
 
     def interval_end_columns(self) -> list:
         """Columns of trajectory_bar that are interval ends (mesh points), the first being the start."""
