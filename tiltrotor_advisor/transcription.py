@@ -210,27 +210,35 @@ class RadauTranscription:
         U = ca.MX.sym("U", N_CONTROLS, n)  # controls at the interval ends
         h = tau_f / n
         ends = ca.horzcat(initial_bar[N_STATES:], U)
-        taus = ca.horzcat(*[(k + self.points[j]) * h for k in range(n) for j in range(d)])
-        U_points = ca.horzcat(*[ends[:, k] + float(self.points[j]) * (ends[:, k + 1] - ends[:, k])
-                                for k in range(n) for j in range(d)])
-        ode_at_points, dX, _ = takeoff_ode().evaluation("values", "ode_at_collocation_points", X, U_points,
-                                                        taus, P)
-        equalities = []
-        for k in range(n):
-            start = initial_bar[:N_STATES] if k == 0 else X[:, k * d - 1]
-            block = [start] + [X[:, k * d + j] for j in range(d)]
-            for r in range(d):
-                slope = sum(float(self.C[j, r]) * block[j] for j in range(d + 1))
-                equalities.append(slope - h * dX[:, k * d + r])
+        interpolation, differentiation = self._matrices()
+        taus = tau_f * ca.DM(((np.arange(n)[:, None] + self.points[None, :]) / n).reshape(1, -1))
+        ode_at_points, dX, _ = takeoff_ode().evaluation("values", "ode_at_collocation_points", X,
+                                                        ca.mtimes(ends, interpolation), taus, P)
+        # the collocation equations interval after interval: the polynomial's slopes at its points equal h f
+        equalities = ca.vec(ca.mtimes(ca.horzcat(initial_bar[:N_STATES], X), differentiation) - h * dX)
         rate_constraints = ca.vec((ends[:, 1:] - ends[:, :-1]) / h)  # rows cycle CTbar, sbar, nacelle
         # the end point again on its own, so that the terminal rates (and the RTO objective) bring one point's
         # derivatives, not all of them, into the objective gradient
         ode_at_end, _, dx_dt_end = takeoff_ode().evaluation("values", "ode_at_final_point", X[:, -1], U[:, -1],
                                                             tau_f, P)
         final = ca.vertcat(X[:, -1], U[:, -1]) * SCALE
-        return Discretisation([(X, "state7"), (U, "control"), (tau_f, "time")], ca.vertcat(*equalities),
+        return Discretisation([(X, "state7"), (U, "control"), (tau_f, "time")], equalities,
                               rate_constraints, final, dx_dt_end, tau_f * SECONDS_PER_TAU,
                               [ode_at_points, ode_at_end])
+
+    def _matrices(self) -> tuple[ca.DM, ca.DM]:
+        """Constant sparse matrices: interval ends -> controls at the points (linear inside each interval),
+        and [start, points] -> slopes of the interpolating polynomials at the points."""
+        n, d = self.intervals, self.degree
+        interpolation = np.zeros((n + 1, n * d))
+        differentiation = np.zeros((1 + n * d, n * d))
+        for k in range(n):
+            for r in range(d):
+                interpolation[k, k * d + r] = 1.0 - self.points[r]
+                interpolation[k + 1, k * d + r] = self.points[r]
+                for j in range(d + 1):  # column k d of [start, points] is the start of interval k
+                    differentiation[k * d + j, k * d + r] = self.C[j, r]
+        return ca.DM(ca.sparsify(ca.DM(interpolation))), ca.DM(ca.sparsify(ca.DM(differentiation)))
 
     def guess(self, profile, tau_f: float) -> list:
         """Values of every block from ``profile(fractions of t_f) -> scaled augmented states (10, n)``."""
@@ -280,7 +288,7 @@ class PaperTranscription:
         h = tau_f / n
         nodes = ca.horzcat(initial_bar[:N_STATES], X)
         mids = 0.5 * (nodes[:, :-1] + nodes[:, 1:])
-        taus = ca.horzcat(*[(k + 0.5) * h for k in range(n)])
+        taus = tau_f * ca.DM(((np.arange(n) + 0.5) / n).reshape(1, -1))
         ode_at_mids, dX, _ = ode.evaluation("values", "ode_at_mid_intervals", mids, U, taus, P)
         equalities = ca.vec(nodes[:, 1:] - nodes[:, :-1] - h * dX)
         previous = ca.horzcat(initial_bar[N_STATES:], U[:, :-1])
