@@ -114,11 +114,12 @@ def _compile(functions: list[ca.Function], path: Path, memoized: tuple[str, ...]
 
 
 # --- memoized Functions ---------------------------------------------------------------------------------------
-# IPOPT asks for the constraint Jacobian and then for the Hessian of the Lagrangian at the same point; both
-# need the first pass of the model at every collocation point (composite_nlp.py, expansion.py), its costliest
-# part.  A memoized Function keeps, per thread, its recent results in a table of MEMO_SLOTS entries indexed by
-# a hash of the input values and returns one when called again with bit-identical inputs within MEMO_WINDOW
-# calls, so the Hessian reuses the Jacobian's first pass (61 calls apart at 20 intervals) but a later solve
+# IPOPT asks for the constraints at a trial point and, once it is accepted, for their Jacobian and for the
+# Hessian of the Lagrangian there; all three need the first pass of the model at every collocation point
+# (composite_nlp.py, expansion.py), its costliest part.  A memoized Function keeps, per thread, its recent
+# results in a table of MEMO_SLOTS entries indexed by a hash of the input values and returns one when called
+# again with bit-identical inputs within MEMO_WINDOW calls, so the Jacobian and the Hessian reuse the first
+# pass of the constraints (61 calls apart at 20 intervals, 481 at 160) but a later solve
 # that happens to pass the same points (a benchmark repeating one solve) computes them afresh.  The results
 # are always those of the Function.
 MEMO_SLOTS = 2048

@@ -41,9 +41,10 @@ WARM_START_BOUND_PUSH = 1e-2
 # IPOPT's tolerance (scaled NLP error) for a warm re-solve; a cold solve uses 1e-9.  From a neighbour the last
 # decade costs one or two more iterations and moves the runway by less than 2e-5 ft (docs/benchmarks.md).
 WARM_START_TOLERANCE = 1e-7
-# MUMPS on these KKT systems (about 1,270 rows, 13,000 nonzeros): the QAMD ordering and no MUMPS scaling
-# (the variables are scaled already, MODEL.md section 5) factorise in about 60 % of the default's time, with
-# the same iterates (docs/benchmarks.md).
+# MUMPS on these KKT systems (about 1,000 rows and 8,800 nonzeros at 20 Radau intervals; 1,270 and 13,000
+# when this was measured, before the controls became values at the interval ends): the QAMD ordering and no
+# MUMPS scaling (the variables are scaled already, MODEL.md section 5) factorise in about 60 % of the default's
+# time, with the same iterates (docs/benchmarks.md).
 MUMPS_OPTIONS = {"ipopt.mumps_pivot_order": 6, "ipopt.mumps_permuting_scaling": 0, "ipopt.mumps_scaling": 0}
 VELOCITY_FT_S = SCALE[1]  # scales of the terminal constraints: MODEL.md section 5
 RADIUS_FT = SCALE[5]
