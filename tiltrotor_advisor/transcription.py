@@ -148,10 +148,13 @@ class TakeoffOde:
         e = ca.vertcat(*self._expressions(kind, expanded)[:2])
         expanded.check_complete()
         nu = ca.SX.sym("nu", e.numel())
+        # in the derivatives common subexpressions are merged (the same operations on the same operands, so the
+        # same numbers): 28 % fewer instructions in the Jacobian, 15 % in the Hessian.  The first pass is left as
+        # it is: merged it had 15 % fewer instructions but was no faster when timed (docs/benchmarks.md)
         return [ca.Function(names[0], [z, P], [ca.vertcat(*self._expressions(kind, DIRECT)[:2])]),
                 ca.Function(names[1], [z, P], [first, recording.point()]),
-                ca.Function(names[2], [z, P, point], [ca.jacobian(e, z)]),
-                ca.Function(names[3], [z, P, point, nu], [ca.hessian(ca.dot(nu, e), z)[0]])]
+                ca.Function(names[2], [z, P, point], ca.cse([ca.jacobian(e, z)])),
+                ca.Function(names[3], [z, P, point, nu], ca.cse([ca.hessian(ca.dot(nu, e), z)[0]]))]
 
     def evaluation(self, kind: str, name: str, state, second, tau, P) -> tuple:
         """(Evaluation, dy, dx_dt): the ODE at the columns of (state, second, tau) as composite_nlp sees it."""
