@@ -200,7 +200,7 @@ def test_a_memoized_function_returns_its_values_and_reuses_only_recent_results(t
     assert np.array_equal(np.array(first_only(xv)), np.array(reference(xv, np.zeros(2))[0]))
 
 
-def test_a_warm_solve_takes_the_hessian_s_first_pass_from_the_jacobian_s():
+def test_a_warm_solve_computes_the_first_pass_once_for_constraints_jacobian_and_hessian():
     from tiltrotor_advisor.optimal_takeoff import optimizer
     from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
     if not compiled.compiling_enabled():
@@ -214,6 +214,7 @@ def test_a_warm_solve_takes_the_hessian_s_first_pass_from_the_jacobian_s():
     new_calls, new_hits = compiled.memo_counts("ode_values", "ode_values_first")
     hessians = opt.warm_solver.stats()["n_call_nlp_hess_l"]
     assert solution.status == "optimal"
-    # each Hessian (and the Jacobian before it) finds the 60 collocation points of the accepted trial point
+    # the Jacobian and the Hessian each find the 60 collocation points of the accepted trial point, whose
+    # constraints computed them
     assert new_hits - hits >= 2 * 60 * hessians
     assert new_calls - new_hits > calls - hits  # and the trial points were computed
