@@ -103,7 +103,6 @@ class CompositeNlp:
                 grad_f = grad_f + ca.mtimes(self.substitute(ca.jacobian(f, symbol), values=from_first)[0], dz)
             if ca.depends_on(g, symbol):
                 jac_g = jac_g + ca.mtimes(self.substitute(ca.jacobian(g, symbol), values=from_first)[0], dz)
-        g_value = self.substitute(g, values=from_first)[0]
 
         lam_f, lam_g = ca.MX.sym("lam_f"), ca.MX.sym("lam_g", g.numel())
         lagrangian = lam_f * f + ca.dot(lam_g, g)
@@ -124,7 +123,7 @@ class CompositeNlp:
         self.options = {
             "grad_f": ca.Function("nlp_grad_f", [w, p], [self.f, ca.densify(grad_f)], ["x", "p"],
                                   ["f", "grad_f_x"]),  # IPOPT reads a dense gradient
-            "jac_g": ca.Function("nlp_jac_g", [w, p], [g_value, jac_g], ["x", "p"], ["g", "jac_g_x"]),
+            "jac_g": ca.Function("nlp_jac_g", [w, p], [self.g, jac_g], ["x", "p"], ["g", "jac_g_x"]),
             "hess_lag": ca.Function("nlp_hess_l", [w, p, lam_f, lam_g], [ca.triu(hessian)],
                                     ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
         }

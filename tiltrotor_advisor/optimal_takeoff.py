@@ -41,7 +41,7 @@ WARM_START_BOUND_PUSH = 1e-2
 # IPOPT's tolerance (scaled NLP error) for a warm re-solve; a cold solve uses 1e-9.  From a neighbour the last
 # decade costs one or two more iterations and moves the runway by less than 2e-5 ft (docs/benchmarks.md).
 WARM_START_TOLERANCE = 1e-7
-# MUMPS on these KKT systems (about 1,000 rows and 8,800 nonzeros at 20 Radau intervals; 1,270 and 13,000
+# MUMPS on these KKT systems (about 1,000 rows and 8,300 nonzeros at 20 Radau intervals; 1,270 and 13,000
 # when this was measured, before the controls became values at the interval ends): the QAMD ordering and no
 # MUMPS scaling (the variables are scaled already, MODEL.md section 5) factorise in about 60 % of the default's
 # time, with the same iterates (docs/benchmarks.md).

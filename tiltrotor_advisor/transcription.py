@@ -213,12 +213,12 @@ class RadauTranscription:
         U = ca.MX.sym("U", N_CONTROLS, n)  # controls at the interval ends
         h = tau_f / n
         ends = ca.horzcat(initial_bar[N_STATES:], U)
-        interpolation, differentiation = self._matrices()
-        taus = tau_f * ca.DM(((np.arange(n)[:, None] + self.points[None, :]) / n).reshape(1, -1))
-        ode_at_points, dX, _ = takeoff_ode().evaluation("values", "ode_at_collocation_points", X,
-                                                        ca.mtimes(ends, interpolation), taus, P)
+        taus = tau_f * ca.DM(self.node_fractions()[1:]).T
+        controls = ca.mtimes(ends, ca.sparsify(ca.DM(self._interpolation)))
+        ode_at_points, dX, _ = takeoff_ode().evaluation("values", "ode_at_collocation_points", X, controls, taus, P)
         # the collocation equations interval after interval: the polynomial's slopes at its points equal h f
-        equalities = ca.vec(ca.mtimes(ca.horzcat(initial_bar[:N_STATES], X), differentiation) - h * dX)
+        equalities = ca.vec(ca.mtimes(ca.horzcat(initial_bar[:N_STATES], X),
+                                         ca.sparsify(ca.DM(self._differentiation))) - h * dX)
         rate_constraints = ca.vec((ends[:, 1:] - ends[:, :-1]) / h)  # rows cycle CTbar, sbar, nacelle
         # the end point again on its own, so that the terminal rates (and the RTO objective) bring one point's
         # derivatives, not all of them, into the objective gradient
@@ -229,19 +229,24 @@ class RadauTranscription:
                               rate_constraints, final, dx_dt_end, tau_f * SECONDS_PER_TAU,
                               [ode_at_points, ode_at_end])
 
-    def _matrices(self) -> tuple[ca.DM, ca.DM]:
-        """Constant sparse matrices: interval ends -> controls at the points (linear inside each interval),
-        and [start, points] -> slopes of the interpolating polynomials at the points."""
+    @cached_property
+    def _interpolation(self) -> np.ndarray:
+        """Interval ends -> controls at the collocation points (linear inside each interval), sparse."""
         n, d = self.intervals, self.degree
-        interpolation = np.zeros((n + 1, n * d))
-        differentiation = np.zeros((1 + n * d, n * d))
+        matrix = np.zeros((n + 1, n * d))
         for k in range(n):
-            for r in range(d):
-                interpolation[k, k * d + r] = 1.0 - self.points[r]
-                interpolation[k + 1, k * d + r] = self.points[r]
-                for j in range(d + 1):  # column k d of [start, points] is the start of interval k
-                    differentiation[k * d + j, k * d + r] = self.C[j, r]
-        return ca.DM(ca.sparsify(ca.DM(interpolation))), ca.DM(ca.sparsify(ca.DM(differentiation)))
+            matrix[k, k * d:(k + 1) * d] = 1.0 - self.points
+            matrix[k + 1, k * d:(k + 1) * d] = self.points
+        return matrix
+
+    @cached_property
+    def _differentiation(self) -> np.ndarray:
+        """[start, collocation points] -> slopes of each interval's interpolating polynomial at its points."""
+        n, d = self.intervals, self.degree
+        matrix = np.zeros((1 + n * d, n * d))
+        for k in range(n):  # column k d of [start, points] is the start of interval k
+            matrix[k * d:k * d + d + 1, k * d:(k + 1) * d] = np.asarray(self.C)
+        return matrix
 
     def guess(self, profile, tau_f: float) -> list:
         """Values of every block from ``profile(fractions of t_f) -> scaled augmented states (10, n)``."""
@@ -255,11 +260,9 @@ class RadauTranscription:
         return np.r_[0.0, [(k + self.points[j]) / n for k in range(n) for j in range(d)]]
 
     def controls_at_points(self, initial_bar, values) -> np.ndarray:
-        """Scaled controls at the initial point and every collocation point (linear inside intervals)."""
+        """Scaled controls at the initial point and every collocation point, as the NLP interpolates them."""
         ends = np.c_[initial_bar[N_STATES:], values[1]]
-        inside = [ends[:, k] + self.points[j] * (ends[:, k + 1] - ends[:, k])
-                  for k in range(self.intervals) for j in range(self.degree)]
-        return np.c_[ends[:, 0], np.array(inside).T]
+        return np.c_[ends[:, 0], ends @ self._interpolation]
 
     def trajectory_bar(self, initial_bar, values) -> tuple[np.ndarray, np.ndarray]:
         """(fractions of t_f, scaled augmented states) at the initial point and every collocation point."""
