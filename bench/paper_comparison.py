@@ -1,7 +1,9 @@
 """The four cases of STUDIES.md that have the paper's numbers, CTO and RTO, on both transcriptions.
 
-Run: .venv/bin/python bench/paper_comparison.py [--transcription radau paper] [--out bench/paper_comparison.json]
-Prints a markdown table (used in docs/results.md) and writes every number to JSON.
+Run: .venv/bin/python bench/paper_comparison.py [--transcription radau paper] [--set NAME=VALUE ...]
+                                               [--out bench/paper_comparison.json]
+Prints a markdown table (used in docs/results.md) and writes every number to JSON.  ``--set`` changes a model
+parameter in every case (a sensitivity, e.g. k_ind=1.10, the value the paper's sensitivity table labels nominal).
 """
 
 from __future__ import annotations
@@ -26,11 +28,14 @@ PAPER = {  # STUDIES.md, runway length in ft
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--transcription", nargs="+", default=["radau", "paper"])
+    parser.add_argument("--set", nargs="*", default=[], metavar="NAME=VALUE")
     parser.add_argument("--out", default="bench/paper_comparison.json")
     args = parser.parse_args()
+    changes = {name: float(value) for name, value in (item.split("=", 1) for item in args.set)}
     rows = []
     for transcription in args.transcription:
         for name, (values, governor, paper_cto, paper_rto) in PAPER.items():
+            values = {**values, **changes}
             row = {"case": name, "transcription": transcription, "governor": governor, **values}
             for kind, paper in (("cto", paper_cto), ("rto", paper_rto)):
                 started = time.perf_counter()

@@ -45,6 +45,9 @@ def test_power_curve_writes_json_and_plot_with_a_bucket(tmp_path):
         low = curve["minimum_power"]
         assert 40 <= low["speed_kn"] <= 110  # a bucket, not a monotone curve
         assert powers[0] > low["power_required_hp"] * 1.5 and powers[-1] > low["power_required_hp"]
+        for point in trimmed:  # where the power goes (power_breakdown.py)
+            assert abs(sum(point["rotor_power_hp"].values()) - point["power_required_hp"]) < 1e-6
+            assert set(point["surfaces_lb"]) == {"fuselage", "wing", "tail"}
     hover = data["curves"][0]["points"][0]
     assert hover["speed_kn"] == 0 and 1900 < hover["power_required_hp"] < 2300
 

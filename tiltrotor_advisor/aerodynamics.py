@@ -79,6 +79,12 @@ class Airframe:
     tail_angle: object  # rad, with downwash and incidence
     wing_angle: object  # rad, free-stream wing, with incidence
     tail_lift: object  # lb, normal to the local flow at the tail
+    # each surface's lift (normal to its local flow) and drag (along it), lb: the breakdown of power_curve.py
+    fuselage_lift: object
+    fuselage_drag: object
+    wing_lift: object  # free-stream and slip-stream parts together
+    wing_drag: object
+    tail_drag: object
 
 
 def _lift_drag_components(lift, drag, cos_a, sin_a):
@@ -143,4 +149,5 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p, eval
               + moment_w + p.wing_ac_aft_ft * (z_wfs + z_wss) - p.wing_ac_above_ft * (x_wfs + x_wss)
               + p.tail_ac_aft_ft * z_hs - p.tail_ac_above_ft * x_hs)
     return Airframe(force_z, force_x, moment, z_wss, area_ss,
-                    ca.atan2(s_hs, c_hs), ca.atan2(s_wing, c_wing), lift_hs)
+                    ca.atan2(s_hs, c_hs), ca.atan2(s_wing, c_wing), lift_hs,
+                    lift_f, drag_f, lift_wfs + lift_wss, drag_wfs + drag_wss, drag_hs)

@@ -96,6 +96,9 @@ class RotorState:
     advance_ratio: object  # mu, eq. (22)
     power_coefficient: object  # C_P, eq. (20)
     power_required: object  # P_r, ft lb/s, both rotors, eq. (19)
+    induced_power: object  # the K_ind f_G v term of (20), ft lb/s, both rotors
+    climb_power: object  # the Uc term: thrust times the flow through the disc (propulsion and climb)
+    profile_power: object  # the blade-drag term
 
     @property
     def power_required_hp(self):
@@ -123,11 +126,14 @@ def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, p, induced_ratio=
     tip_speed = rotor_speed * p.rotor_radius_ft
     ct = thrust / (rho * area * tip_speed ** 2)  # (21)
     mu = tangential / tip_speed  # (22)
-    cp = (ct * ca.sqrt(positive_thrust / (rho * area * tip_speed ** 2) / 2.0)
-          * (p.k_ind * p.ground_effect_factor * v + uc)
-          + p.solidity * p.blade_cd * (1.0 + ADVANCE_RATIO_COEFFICIENT * mu * mu) / 8.0)  # (20)
-    power = (2.0 / p.eta_p) * rho * area * tip_speed ** 3 * cp  # (19), both rotors
-    return RotorState(climb, tangential, v_h, v, v * v_h, ct, mu, cp, power)
+    momentum = ct * ca.sqrt(positive_thrust / (rho * area * tip_speed ** 2) / 2.0)
+    profile = p.solidity * p.blade_cd * (1.0 + ADVANCE_RATIO_COEFFICIENT * mu * mu) / 8.0
+    cp = momentum * (p.k_ind * p.ground_effect_factor * v + uc) + profile  # (20)
+    scale = (2.0 / p.eta_p) * rho * area * tip_speed ** 3
+    power = scale * cp  # (19), both rotors
+    # the terms of (20) as powers, for reports only (an optimizer's Functions leave them out)
+    parts = (scale * momentum * p.k_ind * p.ground_effect_factor * v, scale * momentum * uc, scale * profile)
+    return RotorState(climb, tangential, v_h, v, v * v_h, ct, mu, cp, power, *parts)
 
 
 def power_available(time_since_failure, power_before_failure_hp, p):
