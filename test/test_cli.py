@@ -19,6 +19,8 @@ def test_trim_json_has_every_field():
         assert key in data
     assert data["status"] == "trimmed" and data["residual_norm"] < 1e-8
     assert 1500 < data["power_required_hp"] < 3100
+    assert abs(sum(data["rotor_power_hp"].values()) - data["power_required_hp"]) < 1e-6  # power_breakdown.py
+    assert set(data["surfaces_lb"]) == {"fuselage", "wing", "tail"}
 
 
 @pytest.mark.parametrize("args, code, fragment", [
