@@ -89,7 +89,8 @@ def fit_figures(out_dir: str | Path) -> list[Path]:
 
 
 def power_curve_figure(curve: dict, path: str | Path) -> Path:
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    """Power required against airspeed at each nacelle angle; beside it, the terms of eq. (20) at the first."""
+    fig, (ax, parts_ax) = plt.subplots(1, 2, figsize=(12, 4.5))
     for entry in curve["curves"]:
         points = [p for p in entry["points"] if p["status"] == "trimmed"]
         ax.plot([p["speed_kn"] for p in points], [p["power_required_hp"] for p in points], "o-", ms=3,
@@ -100,6 +101,17 @@ def power_curve_figure(curve: dict, path: str | Path) -> Path:
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
+    first = curve["curves"][0]
+    points = [p for p in first["points"] if p["status"] == "trimmed"]
+    speeds = [p["speed_kn"] for p in points]
+    parts_ax.plot(speeds, [p["power_required_hp"] for p in points], "k-", label="total")
+    for term, style in (("induced", "-"), ("profile", "--"), ("climb", ":")):
+        parts_ax.plot(speeds, [p["rotor_power_hp"][term] for p in points], style, label=term)
+    parts_ax.axhline(0.0, color="0.5", lw=0.5)
+    parts_ax.set(xlabel="true airspeed, kn", ylabel="hp (both rotors, at the engines)",
+                 title=f"terms of eq. (20), nacelle {first['nacelle_deg']:g} deg")
+    parts_ax.grid(alpha=0.3)
+    parts_ax.legend(fontsize=8)
     return _save(fig, Path(path))
 
 
