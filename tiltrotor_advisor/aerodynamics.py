@@ -79,7 +79,7 @@ class Airframe:
     tail_angle: object  # rad, with downwash and incidence
     wing_angle: object  # rad, free-stream wing, with incidence
     tail_lift: object  # lb, normal to the local flow at the tail
-    # each surface's lift (normal to its local flow) and drag (along it), lb: the breakdown of power_curve.py
+    # each surface's lift (normal to its local flow) and drag (along it), lb: for power_breakdown.py
     fuselage_lift: object
     fuselage_drag: object
     wing_lift: object  # free-stream and slip-stream parts together

@@ -4,7 +4,7 @@ The same rotor and airframe expressions as the equations of motion
 (rotor.py, aerodynamics.py), evaluated at a state and control, for example
 a level-flight trim (power_curve.py).  In steady level flight above the
 slip-stream speed the parts balance: the rotors' forward force equals the
-drags, their vertical force plus the lifts equals the weight (test_power_curve.py).
+drags, their vertical force plus the lifts equals the weight (test_power_breakdown.py).
 """
 
 from __future__ import annotations
