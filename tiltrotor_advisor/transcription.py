@@ -259,9 +259,14 @@ class RadauTranscription:
         n, d = self.intervals, self.degree
         return np.r_[0.0, [(k + self.points[j]) / n for k in range(n) for j in range(d)]]
 
+    @staticmethod
+    def _control_ends(initial_bar, values) -> np.ndarray:
+        """Scaled controls at every interval end, the first being the end-of-delay control."""
+        return np.c_[initial_bar[N_STATES:], values[1]]
+
     def controls_at_points(self, initial_bar, values) -> np.ndarray:
         """Scaled controls at the initial point and every collocation point, as the NLP interpolates them."""
-        ends = np.c_[initial_bar[N_STATES:], values[1]]
+        ends = self._control_ends(initial_bar, values)
         return np.c_[ends[:, 0], ends @ self._interpolation]
 
     def trajectory_bar(self, initial_bar, values) -> tuple[np.ndarray, np.ndarray]:
@@ -271,8 +276,8 @@ class RadauTranscription:
 
     def interval_rates(self, initial_bar, values) -> np.ndarray:
         """Scaled control rates (per tau) of every interval."""
-        ends = np.c_[initial_bar[N_STATES:], values[1]]
-        return np.diff(ends, axis=1) / (float(np.ravel(values[-1])[0]) / self.intervals)
+        step = float(np.ravel(values[-1])[0]) / self.intervals
+        return np.diff(self._control_ends(initial_bar, values), axis=1) / step
 
     def interval_end_columns(self) -> list:
         """Columns of trajectory_bar that are interval ends (mesh points), the first being the start."""
