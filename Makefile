@@ -10,7 +10,7 @@ MSG_FILES := $(shell find msg_defs/tiltrotor_msgs)
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= 77
 
-.PHONY: venv interfaces test demo figures bench clean
+.PHONY: venv interfaces test demo figures bench clean reference-answers
 
 venv: $(STAMP)
 
@@ -45,6 +45,11 @@ demo: $(STAMP)
 figures: $(STAMP)
 	$(BIN)/tiltrotor fit-figures --out docs/figures
 	$(BIN)/tiltrotor power-curve --weight 13000 --out docs/figures
+
+# Compute the reference answers and print every difference from test/reference_answers.json;
+# `make reference-answers UPDATE=1` also writes them (only for a change of the model that is meant).
+reference-answers: $(STAMP)
+	$(BIN)/python test/reference_answers.py $(if $(UPDATE),--update)
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

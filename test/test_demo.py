@@ -8,15 +8,24 @@ from pathlib import Path
 import pytest
 from rosbags.highlevel import AnyReader
 
+import reference_answers
 from tiltrotor_advisor.demo import ros_environment
+
+REFERENCE = reference_answers.stored()["groups"]["demo"]["answers"]
 
 
 def _demo(tmp_path: Path, *options: str) -> dict:
-    command = [sys.executable, "-m", "tiltrotor_advisor.cli", "demo", "--bag-folder", str(tmp_path / "bags"),
-               "--out", str(tmp_path / "out"), "--real-time-factor", "4", "--json", *options]
+    command = reference_answers.demo_command(tmp_path / "bags", tmp_path / "out", *options)
     done = subprocess.run(command, capture_output=True, text=True, timeout=600, env=ros_environment())
     assert done.returncode == 0, done.stderr[-3000:]
     return json.loads(done.stdout)
+
+
+def _is_the_reference_answer(result: dict, label: str) -> None:
+    """The run's decision and runway are the reference answers (test/reference_answers.json)."""
+    problems = reference_answers.differences("demo", {label: REFERENCE[label]},
+                                             {label: reference_answers.demo_answers(result)})
+    assert not problems, "\n".join(problems)
 
 
 def _read_with_rosbags(bag: str) -> dict:
@@ -34,7 +43,8 @@ def _read_with_rosbags(bag: str) -> dict:
 
 
 def test_demo_continues_after_a_failure_at_10_ft(tmp_path):
-    result = _demo(tmp_path)
+    result = _demo(tmp_path, *reference_answers.DEMO_RUNS["failure_at_10ft"])
+    _is_the_reference_answer(result, "failure_at_10ft")
     decision, runway = result["decision"], result["runway"]
     assert decision["detected"]["action"] == "CONTINUE"
     assert result["decision"]["active_reference"]["source"] == "REPLANNED"
@@ -50,7 +60,8 @@ def test_demo_continues_after_a_failure_at_10_ft(tmp_path):
 
 
 def test_demo_rejects_a_failure_on_the_ground_roll_before_the_tdp(tmp_path):
-    result = _demo(tmp_path, "--failure-distance", "150")
+    result = _demo(tmp_path, *reference_answers.DEMO_RUNS["failure_on_the_ground_roll_at_150ft"])
+    _is_the_reference_answer(result, "failure_on_the_ground_roll_at_150ft")
     assert result["decision"]["detected"]["action"] == "REJECT"
     assert result["decision"]["detected"]["past_tdp"] is False
     runway = result["runway"]
