@@ -4,11 +4,12 @@
 
 First the latched (TRANSIENT_LOCAL) reference trajectories and their paths,
 before any recorder exists; then, once /tiltrotor/state, /tiltrotor/advisory and
-/diagnostics (or the --match topics) have a subscriber (and 0.5 s more, for the reverse match), N states
-and N advisories at HZ (state i has time_s = i / HZ, advisory i answers it) and
-one DiagnosticArray every 50 states. Prints `latched`, `streaming`, then
-`done N` (or, stopped by SIGINT/SIGTERM, `published N`), and keeps its
-publishers alive until stopped.
+/diagnostics (or the --match topics) have a subscriber, N states and N advisories
+at HZ (state i has time_s = i / HZ, advisory i answers it) and one
+DiagnosticArray every 50 states. Prints `latched`, `streaming` once the first
+state and advisory are acknowledged by every subscriber (the match holds both
+ways), then `done N` once every message is acknowledged (or, stopped by
+SIGINT/SIGTERM, `published N`), and keeps its publishers alive until stopped.
 """
 
 import argparse
@@ -19,6 +20,7 @@ import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -72,6 +74,12 @@ class TiltrotorPublisher(Node):
         streamed = (self.state, self.advisory, self.diagnostics)
         return all(p.get_subscription_count() > 0 for p in streamed if p.topic_name in topics)
 
+    def wait_for_acknowledgements(self, timeout_s=30.0):
+        """Until every reliable subscriber has acknowledged every streamed message (raises if not in time)."""
+        for publisher in (self.state, self.advisory, self.diagnostics):
+            if publisher.get_subscription_count() and not publisher.wait_for_all_acked(Duration(seconds=timeout_s)):
+                raise RuntimeError(f"{publisher.topic_name}: not acknowledged within {timeout_s:g} s")
+
     def publish_step(self, i, rate_hz):
         now = self.get_clock().now().to_msg()
         state = AircraftState(time_s=i / rate_hz, distance_ft=2.0 * i, u_ft_s=60.0, phase=AircraftState.PHASE_GROUND_ROLL)
@@ -109,13 +117,15 @@ def main():
                 print("no subscriber", flush=True)
                 return 1
             rclpy.spin_once(node, timeout_sec=0.05)
-        time.sleep(0.5)
+        node.publish_step(0, args.rate)
+        node.wait_for_acknowledgements()
         print("streaming", flush=True)
-        start = time.monotonic()
-        for i in range(args.count):
+        start = time.monotonic() - 1.0 / args.rate  # the schedule from the acknowledgement on: no burst
+        for i in range(1, args.count):
             while (wait_s := start + i / args.rate - time.monotonic()) > 0:
                 rclpy.spin_once(node, timeout_sec=wait_s)  # raises ExternalShutdownException on SIGTERM
             node.publish_step(i, args.rate)
+        node.wait_for_acknowledgements()
         print(f"done {node.published}", flush=True)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):

@@ -2,8 +2,8 @@
 re-plan after a failure, and the fallback when the re-plan fails or is late."""
 
 import math
+import os
 import time
-from types import SimpleNamespace
 
 import pytest
 
@@ -13,8 +13,9 @@ from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory  # n
 
 from tiltrotor_advisor.nodes.harness import Collector, private_environment, start_node, stop_process  # noqa: E402
 from tiltrotor_advisor.nodes.advisor import LATCHED, STREAM  # noqa: E402
-from tiltrotor_advisor.nodes.conversion import state_message  # noqa: E402
-from tiltrotor_advisor.parameters import KNOT_TO_FT_S, Parameters  # noqa: E402
+import spec  # noqa: E402
+from spec import KNOT_FT_S  # noqa: E402
+from tiltrotor_advisor.parameters import Parameters  # noqa: E402
 from tiltrotor_advisor.planner_process import warm_up_request  # noqa: E402
 from tiltrotor_advisor.takeoff import TakeoffProcedure  # noqa: E402
 from tiltrotor_advisor.takeoff_advisory import CONTINUE  # noqa: E402
@@ -24,23 +25,38 @@ TOPICS = {"/tiltrotor/advisory": (Advisory, STREAM), "/tiltrotor/reference/cto":
           "/tiltrotor/reference/active": (ReferenceTrajectory, LATCHED), "/diagnostics": (DiagnosticArray, 10)}
 
 
+def state_message(time_s, state, control, power_available_hp, power_required_hp, engine_status, phase,
+                  flight_path_angle_deg) -> AircraftState:
+    """An AircraftState written field by field (not through the conversion code the node uses): ``state`` is
+    (w ft/s, u ft/s, pitch rad, pitch rate rad/s, rotor speed rad/s, h ft, x ft), ``control`` (thrust lb, stick in,
+    nacelle rad)."""
+    w, u, pitch, pitch_rate, rotor_speed, height, distance = (float(v) for v in state)
+    message = AircraftState(time_s=float(time_s), w_ft_s=w, u_ft_s=u, pitch_deg=math.degrees(pitch),
+                            pitch_rate_deg_s=math.degrees(pitch_rate), rotor_speed_rad_s=rotor_speed,
+                            height_ft=height, distance_ft=distance, airspeed_kn=math.hypot(u, w) / KNOT_FT_S,
+                            flight_path_angle_deg=float(flight_path_angle_deg), thrust_lb=float(control[0]),
+                            stick_in=float(control[1]), nacelle_deg=math.degrees(control[2]),
+                            power_available_hp=float(power_available_hp), power_required_hp=float(power_required_hp),
+                            engine_status=list(engine_status), phase=phase)
+    message.header.stamp = rclpy.clock.Clock().now().to_msg()
+    message.header.frame_id = "runway"
+    return message
+
+
 def ground_state(distance_ft: float, speed_kn: float, time_s: float) -> AircraftState:
-    simulated = SimpleNamespace(time_s=time_s, state=[0.0, speed_kn * KNOT_TO_FT_S, 0.0, 0.0, 61.68, 0.0, distance_ft],
-                                control=[12000.0, 0.0, math.radians(70.0)], power_available_hp=3000.0,
-                                power_required_hp=2000.0, engine_status=(0, 0), phase="ground_roll",
-                                airspeed_kn=speed_kn, flight_path_angle_deg=0.0)
-    return state_message(simulated, rclpy.clock.Clock().now().to_msg())
+    return state_message(time_s, [0.0, speed_kn * KNOT_FT_S, 0.0, 0.0, spec.ROTOR_SPEED_RAD_S, 0.0, distance_ft],
+                         [12000.0, 0.0, math.radians(70.0)], 3000.0, 2000.0,
+                         [AircraftState.ENGINE_RUNNING, AircraftState.ENGINE_RUNNING], AircraftState.PHASE_GROUND_ROLL,
+                         0.0)
 
 
 def failure_state() -> tuple[AircraftState, object]:
     """The state at the nominal failure point (10 ft) with the right engine failed."""
     request = warm_up_request(TakeoffProcedure(), Parameters(), CONTINUE, 100)
-    simulated = SimpleNamespace(time_s=request.time_s, state=request.state, control=request.control,
-                                power_available_hp=request.power_before_failure_hp,
-                                power_required_hp=request.power_before_failure_hp, engine_status=(0, 1),
-                                phase="pilot_delay", airspeed_kn=math.hypot(*request.state[:2]) / KNOT_TO_FT_S,
-                                flight_path_angle_deg=8.0)
-    return state_message(simulated, rclpy.clock.Clock().now().to_msg()), request
+    message = state_message(request.time_s, request.state, request.control, request.power_before_failure_hp,
+                            request.power_before_failure_hp, [AircraftState.ENGINE_RUNNING, AircraftState.ENGINE_FAILED],
+                            AircraftState.PHASE_PILOT_DELAY, spec.CLIMB_ANGLE_DEG)
+    return message, request
 
 
 @pytest.fixture(scope="module")
@@ -53,6 +69,7 @@ def ros(tmp_path_factory):
 
 def _advisor(ros, name, **parameters):
     environment, logs = ros
+    environment = {**environment, "TILTROTOR_PLAN_CACHE_DIR": os.environ["TILTROTOR_PLAN_CACHE_DIR"]}  # this test's
     process = start_node("advisor", {"runway_available_ft": 1000.0, **parameters}, logs / f"{name}.log", environment)
     collector = Collector(f"test_{name}", TOPICS, {"/tiltrotor/state": (AircraftState, STREAM)})
     return process, collector, logs / f"{name}.log"
@@ -107,11 +124,13 @@ def test_advisor_advises_rejects_bad_input_goes_stale_and_replans(ros):
         assert collector.wait_for("/tiltrotor/advisory", lambda m: m.state_time_s == 6.0,
                                   after=n).status == Advisory.STATUS_OK
 
-        # no state for 0.2 s: STALE
+        # no state for stale_timeout_s = 0.2 s: STALE, and not before
         stale_from = len(collector.received("/tiltrotor/advisory"))
-        time.sleep(0.5)
+        last_state_at = time.monotonic()
         stale = collector.wait_for("/tiltrotor/advisory", lambda m: m.status == Advisory.STATUS_STALE,
                                    after=stale_from, timeout_s=2.0)
+        arrived = next(at for at, _, m in collector.received_with_times("/tiltrotor/advisory") if m is stale)
+        assert arrived - last_state_at >= 0.2 - 0.02  # last_state_at is taken a little after the state arrived
         assert "no state" in stale.status_detail and stale.past_tdp
 
         # an engine fails at 10 ft: CONTINUE, re-planned from that state, published latched as active
@@ -123,11 +142,10 @@ def test_advisor_advises_rejects_bad_input_goes_stale_and_replans(ros):
         assert active.active and active.kind == ReferenceTrajectory.KIND_CTO
         assert active.source == ReferenceTrajectory.SOURCE_REPLANNED and active.solver_status == "optimal"
         assert 650.0 < active.runway_required_ft < 800.0 and len(active.points) > 20
-        assert active.start_time_s == pytest.approx(request.time_s + Parameters().pilot_delay_s)
+        assert active.start_time_s == pytest.approx(request.time_s + spec.PILOT_DELAY_S)
         assert latency < 5.0  # the benchmark measures it properly; here: it arrives
-        collector.publish("/tiltrotor/state", message)
-        after = collector.wait_for("/tiltrotor/advisory", lambda m: m.plan_status == Advisory.PLAN_REPLANNED,
-                                   after=n, timeout_s=5.0)
+        after = collector.publish_until("/tiltrotor/state", message, "/tiltrotor/advisory",
+                                        lambda m: m.plan_status == Advisory.PLAN_REPLANNED, timeout_s=5.0)
         assert after.engine_failed and after.action == Advisory.ACTION_CONTINUE and "re-planned" in after.plan_detail
     finally:
         collector.close()
@@ -144,15 +162,12 @@ def test_advisor_falls_back_to_the_precomputed_plan(ros, name, parameters, reaso
     try:
         _wait_ready(collector, process, log)
         message, _ = failure_state()
-        n = len(collector.received("/tiltrotor/advisory"))
         collector.publish("/tiltrotor/state", message)
         active = collector.wait_for("/tiltrotor/reference/active", timeout_s=10.0)
         assert active.source == ReferenceTrajectory.SOURCE_FALLBACK and active.active and active.points
         assert active.solver_status == "optimal"  # the precomputed plan itself had converged
-        time.sleep(0.1)
-        collector.publish("/tiltrotor/state", message)
-        advisory = collector.wait_for("/tiltrotor/advisory", lambda m: m.plan_status == Advisory.PLAN_FALLBACK,
-                                      after=n, timeout_s=5.0)
+        advisory = collector.publish_until("/tiltrotor/state", message, "/tiltrotor/advisory",
+                                           lambda m: m.plan_status == Advisory.PLAN_FALLBACK, timeout_s=5.0)
         assert reason in advisory.plan_detail and "precomputed" in advisory.plan_detail
         collector.wait_for("/diagnostics", lambda m: m.status[0].level == DiagnosticStatus.WARN and
                            reason in m.status[0].message, timeout_s=5.0)

@@ -40,7 +40,8 @@ class Process:
                                       stderr=subprocess.STDOUT, text=True, **popen)
         self.lines = []
         self._changed = threading.Condition()
-        threading.Thread(target=self._read, daemon=True).start()
+        self.reader = threading.Thread(target=self._read, daemon=True)
+        self.reader.start()
 
     def _read(self):
         for line in self.popen.stdout:
@@ -67,7 +68,7 @@ class Process:
     def exit_code(self, timeout_s=30):
         """Wait for the process to end by itself."""
         code = self.popen.wait(timeout_s)
-        time.sleep(0.05)  # the reader thread takes the last lines
+        self.reader.join(timeout_s)  # it ends at the end of the output: every line is in
         return code
 
     def stop(self, signal_number=signal.SIGINT, timeout_s=20):
@@ -127,6 +128,14 @@ def stream_read(mcap_path):
     return decoded, indexed
 
 
+def wait_until(condition, timeout_s, period_s=0.05):
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"not met within {timeout_s:g} s")
+        time.sleep(period_s)
+
+
 def metadata(bag_dir):
     return yaml.safe_load((bag_dir / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
 
@@ -140,8 +149,7 @@ def test_sigint_closes_a_complete_bag_with_every_message(ros, tmp_path):
     pub = publisher(ros, 150)
     pub.wait_for("latched", 30)  # the references are published before the recorder exists
     rec = recorder(ros, tmp_path, "run")
-    pub.wait_for("done 150", 60)
-    time.sleep(0.5)
+    pub.wait_for("done 150", 60)  # every message acknowledged by the recorder's subscriptions
     assert rec.stop(signal.SIGINT) == 0, rec.output
     assert f"recorder: bag {tmp_path / 'run'}: 309 messages on 9 topics" in rec.output
 
@@ -193,7 +201,9 @@ def test_sigkill_mid_run_keeps_every_message_of_the_finished_chunks(ros, tmp_pat
     pub = publisher(ros, 100_000)
     rec = recorder(ros, tmp_path, "killed", "chunk_size_bytes:=4096")
     pub.wait_for("streaming", 60)
-    time.sleep(2.5)
+    # until a few chunks are on disk: metadata.yaml counts the messages of every chunk fsync'd
+    wait_until(lambda: (tmp_path / "killed" / "metadata.yaml").exists()
+               and metadata(tmp_path / "killed")["message_count"] >= 200, timeout_s=60.0)
     killed_ns = time.time_ns()
     rec.popen.kill()
     rec.popen.wait(10)
@@ -206,7 +216,7 @@ def test_sigkill_mid_run_keeps_every_message_of_the_finished_chunks(ros, tmp_pat
     per_chunk = 4096 // 100 + 1
     assert indexed <= len(decoded) <= indexed + per_chunk
     received = state_indices(decoded)
-    assert received == list(range(len(received))) and len(received) >= 75  # a gapless prefix of 2.5 s
+    assert received == list(range(len(received))) and len(received) >= 75  # a gapless prefix of at least 1.5 s
     # what is lost is the chunk in progress: 4 KiB, a fraction of a second at 50 Hz
     assert killed_ns - max(log_time for _, log_time, _, _ in decoded) < 1.5e9
     assert {topic for topic, _, _, _ in decoded} >= set(LATCHED_TOPICS)

@@ -57,6 +57,16 @@ def stop(process: subprocess.Popen, timeout_s: float = 15.0) -> int:
     return process.wait()
 
 
+def _wait_for_bag(recorder: subprocess.Popen, path: Path, log: Path, timeout_s: float = 60.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while not path.exists():
+        if recorder.poll() is not None:
+            raise RuntimeError(f"recorder_node exited with code {recorder.returncode} before recording; see {log}")
+        if time.monotonic() > deadline:
+            raise RuntimeError(f"recorder_node opened no bag within {timeout_s:g} s; see {log}")
+        time.sleep(0.05)
+
+
 def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0, runway_available_ft: float = 1000.0,
              bag_folder: Path = Path("bags"), bag_name: str | None = None, log_folder: Path = Path("out/demo/logs"),
              real_time_factor: float = 1.0, domain_id: int | None = None, timeout_s: float = 1200.0,
@@ -96,8 +106,8 @@ def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0,
                                                stderr=subprocess.STDOUT, env=environment)
             progress(f"started {node}_node (pid {processes[node].pid}, ROS_DOMAIN_ID "
                      f"{environment['ROS_DOMAIN_ID']}), log {logs[node]}")
-            if node == "recorder":
-                time.sleep(1.0)  # its subscriptions are up before anything is published
+            if node == "recorder":  # its bag open before anything is published
+                _wait_for_bag(processes[node], bag_folder / bag_name / f"{bag_name}_0.mcap", logs[node])
         simulator = processes["simulator"]
         while simulator.poll() is None:
             for node in ("recorder", "advisor"):
@@ -109,7 +119,7 @@ def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0,
             time.sleep(0.1)
         if simulator.returncode != 0:
             raise RuntimeError(f"simulator_node exited with code {simulator.returncode}; see {logs['simulator']}")
-        time.sleep(0.5)  # the last advisories reach the recorder
+        # the advisor is stopped before the recorder, which then writes everything it has received
     finally:
         codes = {node: stop(process) for node, process in reversed(list(processes.items()))}
         signal.signal(signal.SIGTERM, previous)

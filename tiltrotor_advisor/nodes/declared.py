@@ -3,14 +3,17 @@ how they start and stop (a bad parameter is a clear error, a signal a clean end)
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterUninitializedException)
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from ..parameters import ParameterError, Parameters
 from ..takeoff import TakeoffProcedure
@@ -48,6 +51,7 @@ def declare_model(node: Node) -> tuple[Parameters, TakeoffProcedure, str]:
 BAD_PARAMETER = (ParameterError, InvalidParameterValueException, InvalidParameterTypeException,
                  ParameterUninitializedException)
 EXIT_BAD_PARAMETER = 2
+SPIN_PERIOD_S = 0.05  # longest wait for work; after a signal the node stops within it
 
 
 def make_node(factory, program: str):
@@ -62,14 +66,33 @@ def make_node(factory, program: str):
         raise SystemExit(EXIT_BAD_PARAMETER)
 
 
-def run_node(factory, program: str, args=None, spin=rclpy.spin) -> None:
-    """rclpy.init, the node (make_node), ``spin(node)`` until a signal or its own end, then a clean shutdown."""
-    rclpy.init(args=args)
+def init_stopped_by_signals(args=None) -> threading.Event:
+    """rclpy.init without rclpy's signal handlers; SIGINT and SIGTERM set the returned event instead.
+
+    rclpy's own SIGINT handler raises KeyboardInterrupt wherever the main thread happens to be, also inside
+    the C conversion of an incoming message, where it surfaces as a RuntimeError and the node dies with a
+    traceback (seen when a SIGINT met a state being taken).  With this, a signal only asks the spin loop to end.
+    """
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    for number in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(number, lambda *_: stop.set())
+    return stop
+
+
+def run_node(factory, program: str, args=None, done=lambda node: False) -> None:
+    """rclpy.init, the node (make_node), spin until SIGINT or SIGTERM (within SPIN_PERIOD_S) or ``done(node)``,
+    then a clean shutdown."""
+    stop = init_stopped_by_signals(args)
     node = make_node(factory, program)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
     try:
-        spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+        while not stop.is_set() and rclpy.ok() and not done(node):
+            executor.spin_once(timeout_sec=SPIN_PERIOD_S)
+    except ExternalShutdownException:
         pass
     finally:
+        executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()

@@ -72,6 +72,20 @@ class Collector:
     def publish(self, topic, message):
         self.publishers[topic].publish(message)
 
+    def publish_until(self, topic, message, answer_topic, condition, timeout_s: float = 10.0, period_s: float = 0.02):
+        """Publish ``message`` on ``topic`` every ``period_s`` until a message on ``answer_topic`` (one that
+        arrived after the first publication) meets ``condition``; that message, or AssertionError on timeout."""
+        after = len(self.received(answer_topic))
+        deadline = time.monotonic() + timeout_s
+        while time.monotonic() < deadline:
+            self.publish(topic, message)
+            for answer in self.received(answer_topic)[after:]:
+                if condition(answer):
+                    return answer
+            time.sleep(period_s)
+        raise AssertionError(f"no answer on {answer_topic} met the condition within {timeout_s:g} s of publishing "
+                             f"on {topic}")
+
     def close(self):
         self.executor.shutdown()
         self.node.destroy_node()

@@ -8,31 +8,33 @@ so the CDR bytes go into the bag untouched, with the QoS their publishers
 offer, adapted as rosbag2 adapts it: reliable and transient-local when every
 publisher is, so the latched reference trajectories published before the
 recorder started are recorded too. SIGINT or SIGTERM closes the bag and exits
-0; an unwritable bag folder exits 2 before anything is subscribed; a failed
-write (disk full) exits 1, keeping the chunks already finished.
+0, after writing every message the middleware has already received; an
+unwritable bag folder exits 2 before anything is subscribed; a failed write
+(disk full) exits 1, keeping the chunks already finished.
 """
 
 import importlib
-import signal
 import sys
+import time
 from datetime import datetime, timezone
 from pathlib import Path
 
 import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import uninstall_signal_handlers
 
 from tiltrotor_advisor.bag_writer import DEFAULT_CHUNK_SIZE_BYTES, BagError, BagWriteError, BagWriter, OfferedQos
+from tiltrotor_advisor.nodes.declared import SPIN_PERIOD_S, init_stopped_by_signals
 
 PACKAGE_TOPIC_PREFIX = "/tiltrotor/"
 PACKAGE_TOPICS = ("/diagnostics",)
 DISCOVERY_PERIOD_S = 0.1  # rosbag2's topic polling interval
 QUEUE_DEPTH = 1000  # 20 s of the 50 Hz state: a recorder stalled by a slow disk catches up instead of dropping
+DRAIN_QUIET_S = 0.05  # at the end, the recording stops once no message has come for this long
+DRAIN_LIMIT_S = 5.0  # and after this long at most, should messages keep coming
 EXIT_WRITE_FAILED = 1
 EXIT_BAG_UNWRITABLE = 2
 
@@ -85,6 +87,7 @@ class Recorder(Node):
             description="chunk compression: zstd, lz4 or none")).value
 
         self.ignored = set()
+        self.written = 0  # messages taken from the middleware and written
         self.create_timer(DISCOVERY_PERIOD_S, self.discover_topics)
         # last, so that once the bag exists only spin() remains, whose end closes it
         self.bag = BagWriter(Path(bag_folder) / bag_name, chunk_size_bytes=chunk_size_bytes, compression=compression)
@@ -96,16 +99,12 @@ class Recorder(Node):
         return topic.startswith(PACKAGE_TOPIC_PREFIX) or topic in PACKAGE_TOPICS
 
     def discover_topics(self):
-        try:
-            for topic, type_names in self.get_topic_names_and_types():
-                if topic in self.bag.topics or topic in self.ignored or not self.wanted(topic):
-                    continue
-                publishers = self.get_publishers_info_by_topic(topic)
-                if publishers:
-                    self.record(topic, type_names[0], [publisher.qos_profile for publisher in publishers])
-        except _rclpy.RCLError:
-            if self.context.ok():
-                raise  # not a SIGINT or SIGTERM shutting the context down under this graph query
+        for topic, type_names in self.get_topic_names_and_types():
+            if topic in self.bag.topics or topic in self.ignored or not self.wanted(topic):
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if publishers:
+                self.record(topic, type_names[0], [publisher.qos_profile for publisher in publishers])
 
     def record(self, topic, type_name, offers):
         try:
@@ -121,17 +120,25 @@ class Recorder(Node):
 
         def write(cdr, info):
             self.bag.write(topic, cdr, self.get_clock().now().nanoseconds, info["source_timestamp"])
+            self.written += 1
 
         self.create_subscription(message_type, topic, write, qos, raw=True)
         self.get_logger().info(f"recording {topic} ({type_name}, {qos.reliability.name.lower()}, "
                                f"{qos.durability.name.lower()})")
 
 
+def drain(recorder, executor):
+    """Write what the middleware has received but not yet handed over: spin until a quiet spell of DRAIN_QUIET_S."""
+    deadline = time.monotonic() + DRAIN_LIMIT_S
+    while time.monotonic() < deadline:
+        before = recorder.written
+        executor.spin_once(timeout_sec=DRAIN_QUIET_S)
+        if recorder.written == before:
+            return
+
+
 def close_bag(recorder):
     """Close the bag whatever ended the recording; EXIT_WRITE_FAILED if its last writes failed."""
-    uninstall_signal_handlers()  # a second Ctrl-C must not cut the bag's index short
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     exit_code = 0
     try:
         summary = recorder.bag.close()
@@ -145,32 +152,26 @@ def close_bag(recorder):
 
 
 def main(args=None):
-    rclpy.init(args=args)
-    executor = SingleThreadedExecutor()  # made before the bag: once the bag exists, a signal only ends spin()
+    stop = init_stopped_by_signals(args)  # a signal only ends the spin loop: the bag is always closed
+    executor = SingleThreadedExecutor()
     try:
         recorder = Recorder()
     except (BagError, ValueError) as error:  # the bag cannot be created, or a parameter is wrong
         print(f"recorder: {error}", file=sys.stderr)
         rclpy.try_shutdown()
         return EXIT_BAG_UNWRITABLE
-    except _rclpy.RCLError:
-        if rclpy.ok():
-            raise
-        return 0  # stopped by a signal before the bag was created
 
     exit_code = 0
     try:
         executor.add_node(recorder)
-        executor.spin()
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=SPIN_PERIOD_S)
+        drain(recorder, executor)
     except BagWriteError as error:
         print(f"recorder: {error}", file=sys.stderr)
         exit_code = EXIT_WRITE_FAILED
-    except _rclpy.RCLError:
-        if rclpy.ok():
-            raise  # a real error, not a signal's shutdown racing a graph query
     finally:
+        executor.shutdown()
         exit_code = close_bag(recorder) or exit_code
     return exit_code
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import time
 
-import rclpy
 from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
@@ -119,13 +118,8 @@ class SimulatorNode(Node):
             self.finished = self.ticks_after_done * self.dt_s >= self.hold_after_done_s
 
 
-def _spin_until_done(node: SimulatorNode) -> None:
-    while rclpy.ok() and not (node.finished and node.exit_when_done):
-        rclpy.spin_once(node, timeout_sec=0.1)
-
-
 def main(args=None) -> None:
-    run_node(SimulatorNode, "simulator_node", args, _spin_until_done)
+    run_node(SimulatorNode, "simulator_node", args, done=lambda node: node.finished and node.exit_when_done)
 
 
 if __name__ == "__main__":
