@@ -12,7 +12,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
 from tiltrotor_advisor.bag_analysis import analysis_figure, analyze, read_bag, summary_text
-from tiltrotor_advisor.optimal_takeoff import GOVERNOR_BOUNDS
+import spec
 from tiltrotor_advisor.parameters import Parameters
 
 MSG_DIR = Path(__file__).resolve().parents[1] / "msg_defs" / "tiltrotor_msgs" / "msg"
@@ -237,9 +237,9 @@ def test_planted_constraint_violations_are_found(cto):
     constraints = cto["constraints"]
     pitch = constraints["pitch"]
     assert (pitch["count"], pitch["worst"], pitch["time_s"]) == (1, 41.5, pytest.approx(3.0))
-    assert pitch["limit"] == [Parameters().pitch_min_deg, Parameters().pitch_max_deg]
+    assert pitch["limit"] == list(spec.PITCH_RANGE_DEG)
     rotor = constraints["rotor_speed"]
-    low = GOVERNOR_BOUNDS["off"][0] * Parameters().rotor_speed_rad_s
+    low = spec.GOVERNOR_OFF_ROTOR_SPEED_RATIO[0] * spec.ROTOR_SPEED_RAD_S
     assert rotor["limit"][0] == pytest.approx(low) and rotor["from_time_s"] == 7.0
     # the dip to 47 rad/s at 6.5 s is inside the pilot delay: not counted
     assert (rotor["count"], rotor["worst"], rotor["time_s"]) == (3, 45.0, pytest.approx(8.0))

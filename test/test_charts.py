@@ -33,12 +33,12 @@ def _query(runway, known=()):
 
 def test_maximum_weight_is_the_root_of_field_length_minus_runway():
     line = lambda w: 700.0 + (w - 14000.0) * 0.1  # noqa: E731
-    result = maximum_weight(_query(750.0, [(14000.0, 700.0)]), line)
+    result = maximum_weight(_query(750.0, [(14000.0, 700.0)]), evaluate=line)
     assert result["status"] == "solved" and result["maximum_weight_lb"] == pytest.approx(14500.0, abs=25.0)
-    assert maximum_weight(_query(200.0), line)["maximum_weight_lb"] is None  # not even 10,000 lb fits
-    assert maximum_weight(_query(2000.0), line)["maximum_weight_lb"] == 16000.0  # the weight limit fits
+    assert maximum_weight(_query(200.0), evaluate=line)["maximum_weight_lb"] is None  # not even 10,000 lb fits
+    assert maximum_weight(_query(2000.0), evaluate=line)["maximum_weight_lb"] == 16000.0  # the weight limit fits
     impossible_above = lambda w: None if w > 15000.0 else line(w)  # noqa: E731
-    result = maximum_weight(_query(900.0), impossible_above)
+    result = maximum_weight(_query(900.0), evaluate=impossible_above)
     assert result["maximum_weight_lb"] <= 15000.0 + 25.0
 
 

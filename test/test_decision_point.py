@@ -10,7 +10,8 @@ import pytest
 
 from tiltrotor_advisor.cli import main
 from tiltrotor_advisor.decision_point import decide, failure_cases, ground_rto_runway_ft
-from tiltrotor_advisor.parameters import GRAVITY_FT_S2, KNOT_TO_FT_S, Parameters
+from spec import BRAKING_G, GRAVITY_FT_S2, KNOT_FT_S as KNOT_TO_FT_S, PILOT_DELAY_S
+from tiltrotor_advisor.parameters import Parameters
 from tiltrotor_advisor.takeoff import TakeoffProcedure
 
 ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
@@ -49,8 +50,9 @@ def test_failures_above_the_screen_height_do_not_count():
 def test_ground_rto_is_the_delay_at_the_procedure_acceleration_then_braking():
     procedure, params = TakeoffProcedure(), Parameters()
     case = [c for c in failure_cases(procedure) if c.phase == "ground"][0]
-    v, a, t = case.speed_kn * KNOT_TO_FT_S, 0.2 * GRAVITY_FT_S2, 1.0
-    expected = v * v / (2 * a) + v * t + a * t * t / 2 + (v + a * t) ** 2 / (2 * a)
+    v, a, t = case.speed_kn * KNOT_TO_FT_S, 0.2 * GRAVITY_FT_S2, PILOT_DELAY_S
+    a_b = BRAKING_G * GRAVITY_FT_S2  # (42)
+    expected = v * v / (2 * a) + v * t + a * t * t / 2 + (v + a * t) ** 2 / (2 * a_b)
     assert ground_rto_runway_ft(case, procedure, params) == pytest.approx(expected)
     distances = [c.distance_ft for c in failure_cases(procedure)]
     assert distances == sorted(distances) and len(distances) >= 20

@@ -1,6 +1,6 @@
 import numpy as np
 
-from tiltrotor_advisor.parameters import HP_TO_FT_LB_S
+from spec import HP_FT_LB_S as HP_TO_FT_LB_S
 
 STATES = [
     ([2.0, 60.0, 0.05, 0.01, 61.0, 10.0, 400.0], [7000.0, 0.5, np.radians(70)]),  # climb-out

@@ -11,9 +11,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tiltrotor_advisor.decision_point import BRAKING_G, failure_cases, ground_rto_runway_ft
+import spec
+from spec import BRAKING_G, GRAVITY_FT_S2, KNOT_FT_S as KNOT_TO_FT_S
+from tiltrotor_advisor.decision_point import failure_cases, ground_rto_runway_ft
 from tiltrotor_advisor.flight_simulation import FailureTrigger, TakeoffSimulation, reference_from_report
-from tiltrotor_advisor.parameters import GRAVITY_FT_S2, KNOT_TO_FT_S, ParameterError, Parameters
+from tiltrotor_advisor.parameters import ParameterError, Parameters
 from tiltrotor_advisor.solve import solve_case
 from tiltrotor_advisor.takeoff import TakeoffProcedure, failure_point, initial_condition
 from tiltrotor_advisor.takeoff_advisory import braking_trajectory
@@ -129,7 +131,7 @@ def test_with_the_governor_on_the_governed_cto_is_flown_too():
     sim = TakeoffSimulation(params, procedure, FailureTrigger(height_ft=10.0), governor="on")
     _run(sim, report)
     assert sim.state.phase == "climb_out" and abs(sim.runway_used_ft - report["runway_ft"]) < 2.0
-    omega = sim.state.state[4] / params.rotor_speed_rad_s
+    omega = sim.state.state[4] / spec.ROTOR_SPEED_RAD_S
     assert 0.997 < omega < 1.003 and sim.tracking["max_rotor_speed_error_rad_s"] < 0.05
 
 

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from tiltrotor_advisor.optimal_takeoff import GOVERNOR_BOUNDS, optimizer
+import spec
+from tiltrotor_advisor.optimal_takeoff import optimizer
 from tiltrotor_advisor.parameters import Parameters
 from tiltrotor_advisor.solve import solve_case
 from tiltrotor_advisor.takeoff import TakeoffProcedure
@@ -23,31 +24,41 @@ def rto():
 
 
 def _path_constraints_hold(result, governor="off"):
+    """(31)-(33) and the governor band of section 10 at every point, with the spec's numbers."""
     tr = {k: np.array(v) for k, v in result["trajectory"].items()}
-    low, high = GOVERNOR_BOUNDS[governor]
-    assert np.all(np.abs(tr["theta_deg"]) <= 40 + TOL)  # (31)
-    assert np.all(tr["omega_rad_s"] >= low * 61.68 - TOL) and np.all(tr["omega_rad_s"] <= high * 61.68 + TOL)
+    low, high = spec.ROTOR_SPEED_RATIO[governor]
+    pitch_low, pitch_high = spec.PITCH_RANGE_DEG
+    assert np.all((tr["theta_deg"] >= pitch_low - TOL) & (tr["theta_deg"] <= pitch_high + TOL))  # (31)
+    omega = tr["omega_rad_s"] / spec.ROTOR_SPEED_RAD_S
+    assert np.all((omega >= low - TOL) & (omega <= high + TOL))
     assert np.all(tr["h_ft"] >= -TOL)
-    ct_sigma = tr["thrust_coefficient"] / P.solidity  # (32)
-    assert np.all(ct_sigma >= 0.0001 - TOL) and np.all(ct_sigma <= 0.17 + TOL)
-    assert np.all(np.abs(tr["stick_in"]) <= 5 + TOL)
-    assert np.all((tr["nacelle_deg"] >= -TOL) & (tr["nacelle_deg"] <= 95 + TOL))
-    # (33): rates between points (the control states are linear inside each interval)
+    ct_sigma = tr["thrust_coefficient"] / spec.SOLIDITY  # (32)
+    ct_low, ct_high = spec.CT_OVER_SIGMA_RANGE
+    assert np.all((ct_sigma >= ct_low - TOL) & (ct_sigma <= ct_high + TOL))
+    assert np.all(np.abs(tr["stick_in"]) <= spec.STICK_MAX_IN + TOL)
+    nacelle_low, nacelle_high = spec.NACELLE_RANGE_DEG
+    assert np.all((tr["nacelle_deg"] >= nacelle_low - TOL) & (tr["nacelle_deg"] <= nacelle_high + TOL))
+    # (33): rates between points (the control states are linear inside each interval); tau = 0.01 Omega0 t
     dt = np.diff(tr["time_s"])
-    assert np.all(np.abs(np.diff(tr["nacelle_deg"])) / dt <= 7.5 + 1e-5)
-    assert np.all(np.abs(np.diff(tr["stick_in"] / 5)) / (dt * 61.68 / 100) <= 0.5 + 1e-5)
+    dtau = dt * spec.ROTOR_SPEED_RAD_S / 100
+    assert np.all(np.abs(np.diff(tr["nacelle_deg"])) / dt <= spec.NACELLE_RATE_DEG_S + 1e-5)
+    assert np.all(np.abs(np.diff(tr["stick_in"] / spec.STICK_MAX_IN)) / dtau <= spec.STICK_RATE_LIMIT + 1e-5)
+    return tr
 
 
 def test_nominal_cto_is_optimal_and_meets_every_constraint(cto):
     result, _ = cto
     assert result["status"] == "optimal"
     end = result["terminal"]
-    assert end["height_ft"] >= 35 - TOL  # (35)
-    assert end["climb_rate_fpm"] >= 100 - 1e-4  # (36)
+    # (35) binds: the least runway climbs to exactly the screen height (more height costs distance)
+    assert spec.CTO_HEIGHT_FT - TOL <= end["height_ft"] <= spec.CTO_HEIGHT_FT + 1e-4
+    assert end["climb_rate_fpm"] >= spec.CTO_CLIMB_RATE_FPM - 1e-4  # (36), not binding governor off
     for key in ["w_dot_ft_s2", "u_dot_ft_s2", "pitch_rate_deg_s", "q_dot_deg_s2"]:  # (37)-(40)
         assert abs(end[key]) < 1e-6, key
     assert end["omega_dot_rad_s2"] >= -1e-6  # (41)
-    _path_constraints_hold(result)
+    tr = _path_constraints_hold(result)
+    # the thrust limit (32) binds: the continuation pulls the most the rotor can give
+    assert tr["thrust_coefficient"].max() / spec.SOLIDITY == pytest.approx(spec.CT_OVER_SIGMA_RANGE[1], abs=1e-6)
     assert 600 < result["runway_ft"] < 800
     assert result["runway_ft"] == pytest.approx(result["trajectory"]["x_ft"][-1])
 
@@ -57,19 +68,23 @@ def test_nominal_rto_is_optimal_and_meets_every_constraint(rto):
     assert result["status"] == "optimal"
     end = result["terminal"]
     assert abs(end["height_ft"]) < TOL  # (43)
-    assert end["touchdown_speed_ft_s"] <= 100 + TOL  # (44)
-    assert end["sink_rate_ft_s"] <= 10 + TOL  # (45)
-    assert -5 - TOL <= end["pitch_deg"] <= 10 + TOL  # (46)
-    assert end["nacelle_deg"] >= 60 - TOL  # (47)
-    _path_constraints_hold(result)
-    braking = end["touchdown_speed_ft_s"] ** 2 / (2 * 0.2 * 32.174)
+    assert 0.0 < end["touchdown_speed_ft_s"] <= spec.RTO_TOUCHDOWN_SPEED_FT_S + TOL  # (44)
+    # (45) and the upper limit of (46) bind: the least runway lands as steeply and as nose-high as allowed
+    assert end["sink_rate_ft_s"] == pytest.approx(spec.RTO_SINK_RATE_FT_S, abs=1e-5)
+    assert end["pitch_deg"] == pytest.approx(spec.RTO_PITCH_RANGE_DEG[1], abs=1e-5)
+    assert end["nacelle_deg"] >= spec.RTO_NACELLE_MIN_DEG - TOL  # (47)
+    tr = _path_constraints_hold(result)
+    assert tr["theta_deg"].max() == pytest.approx(spec.PITCH_RANGE_DEG[1], abs=1e-5)  # the flare reaches (31)
+    braking = end["touchdown_speed_ft_s"] ** 2 / (2 * spec.BRAKING_G * spec.GRAVITY_FT_S2)  # (42)
+    assert end["braking_distance_ft"] == pytest.approx(braking)
     assert result["runway_ft"] == pytest.approx(end["touchdown_distance_ft"] + braking)
 
 
 def test_the_paper_findings_hold_for_the_nominal_case(cto, rto):
     assert rto[0]["runway_ft"] > cto[0]["runway_ft"]  # RTO needs more runway than CTO
-    omega = np.array(rto[0]["trajectory"]["omega_rad_s"]) / 61.68  # the RTO touches both rotor-speed limits
-    assert omega.max() > 1.10 - 1e-4 and omega.min() < 0.78 + 1e-4
+    omega = np.array(rto[0]["trajectory"]["omega_rad_s"]) / spec.ROTOR_SPEED_RAD_S
+    low, high = spec.GOVERNOR_OFF_ROTOR_SPEED_RATIO  # the RTO touches both rotor-speed limits
+    assert omega.max() == pytest.approx(high, abs=1e-6) and omega.min() == pytest.approx(low, abs=1e-6)
 
 
 def test_resimulation_of_the_optimal_controls_agrees(cto, rto):
@@ -109,4 +124,9 @@ def test_paper_transcription_converges_for_the_nominal_cto():
 def test_governor_on_holds_rotor_speed_in_its_band():
     result = solve_case("cto", TakeoffProcedure(), P, governor="on")
     assert result["status"] == "optimal"
-    _path_constraints_hold(result, "on")
+    tr = _path_constraints_hold(result, "on")
+    omega = tr["omega_rad_s"] / spec.ROTOR_SPEED_RAD_S  # the band's lower edge binds as the rotor slows
+    assert omega.min() == pytest.approx(spec.GOVERNOR_ON_ROTOR_SPEED_RATIO[0], abs=1e-6)
+    # with the governor on, (36) binds instead of (35) alone: the climb rate is exactly 100 ft/min
+    assert result["terminal"]["climb_rate_fpm"] == pytest.approx(spec.CTO_CLIMB_RATE_FPM, abs=1e-4)
+    assert result["terminal"]["height_ft"] == pytest.approx(spec.CTO_HEIGHT_FT, abs=1e-4)

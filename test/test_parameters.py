@@ -9,11 +9,25 @@ from tiltrotor_advisor.parameters import ParameterError, Parameters, aircraft_co
 VARIED_BY_LATER_STUDIES = ["weight_lb", "k_ind", "blade_cd", "eta_p", "rotor_inertia", "p_oei_hp", "pilot_delay_s"]
 
 
+# MODEL.md section 12 (the paper's Appendix B) and STUDIES.md, as written there
+APPENDIX_B = {
+    "weight_lb": 14000.0, "rotor_radius_ft": 12.5, "rotor_speed_rad_s": 61.68, "solidity": 0.089,
+    "nacelle_min_deg": 0.0, "nacelle_max_deg": 95.0, "p_oei_hp": 1250.0, "power_decay_time_s": 0.2,
+    "pilot_delay_s": 1.0, "pitch_min_deg": -40.0, "pitch_max_deg": 40.0, "ct_min_over_sigma": 0.0001,
+    "ct_max_over_sigma": 0.17, "ground_effect_factor": 1.0, "blade_cd": 0.015, "slipstream_area_efficiency": 0.9,
+    "slipstream_velocity_factor": 1.5, "eta_p": 0.95, "tail_efficiency": 0.9, "cyclic_max_deg": 12.0,
+    "elevator_max_deg": 20.0, "governor_gain": 12.0, "nacelle_rate_deg_s": 7.5, "flap_deg": 20.0,
+    "air_density": 0.0023769, "thrust_rate_limit": 5.0, "stick_rate_limit": 0.5,  # (33)
+    "download_critical_speed": 40.0, "download_shape_a": 1.386, "download_shape_b": 3.114,  # (A21)
+    # the parameter list's 1.15 (its sensitivity table labels 1.10 nominal; the validation issue settles it)
+    "k_ind": 1.15,
+}
+
+
 def test_nominal_values_are_valid_and_match_the_spec():
     p = Parameters().validate()
-    assert (p.weight_lb, p.k_ind, p.blade_cd, p.eta_p, p.p_oei_hp, p.pilot_delay_s) == (
-        14000.0, 1.15, 0.015, 0.95, 1250.0, 1.0)
-    assert p.rotor_speed_rad_s == 61.68 and p.solidity == 0.089 and p.rotor_radius_ft == 12.5
+    for name, value in APPENDIX_B.items():
+        assert getattr(p, name) == value, name
     for name in VARIED_BY_LATER_STUDIES:
         assert name in Parameters.names()
 

@@ -33,7 +33,7 @@ def test_pilot_delay_keeps_rotor_speed_by_the_governor(nominal):
 def test_pilot_delay_adds_about_75_ft(nominal):
     assert 70 < nominal.state[6] - nominal.failure.distance_ft < 80  # MODEL.md: ~75 ft
     assert nominal.time_since_failure_s == 1.0
-    assert nominal.failure.power_before_failure_hp < Parameters().p_aeo_rating_hp
+    assert nominal.failure.power_before_failure_hp < 3100.0  # TM X-62407: 2 x 1,550 shp takeoff rating
 
 
 def test_power_required_equals_power_available_through_the_delay(nominal, xv15):

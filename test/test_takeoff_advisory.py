@@ -6,21 +6,29 @@ import pickle
 import numpy as np
 import pytest
 
+import spec
+from spec import KNOT_FT_S as KNOT_TO_FT_S
 from tiltrotor_advisor.decision_point import ground_rto_runway_ft, FailureCase
-from tiltrotor_advisor.parameters import KNOT_TO_FT_S, Parameters
+from tiltrotor_advisor.parameters import Parameters
 from tiltrotor_advisor.planner_process import PlannerProcess, warm_up_request
 from tiltrotor_advisor.takeoff import TakeoffProcedure
-from tiltrotor_advisor.takeoff_advisory import (CONTINUE, REJECT, VALID_RANGES, advise, braking_trajectory,
+from tiltrotor_advisor.takeoff_advisory import (CONTINUE, REJECT, advise, braking_trajectory,
                                                 compute_plan, fallback, invalid_fields, plan_key, replan)
 
 
 @pytest.fixture(scope="module")
-def plan():
-    return compute_plan(Parameters())
+def plan_folder(tmp_path_factory):
+    return tmp_path_factory.mktemp("plans")
 
 
-def test_plan_is_cached_on_disk_keyed_by_the_parameters(plan):
-    again = compute_plan(Parameters())
+@pytest.fixture(scope="module")
+def plan(plan_folder):
+    return compute_plan(Parameters(), cache_folder=plan_folder)
+
+
+def test_plan_is_cached_on_disk_keyed_by_the_parameters(plan, plan_folder):
+    assert not plan.from_cache  # computed afresh in this module's own folder
+    again = compute_plan(Parameters(), cache_folder=plan_folder)
     assert again.from_cache and again.key == plan.key
     assert again.decision == plan.decision
     assert plan_key(Parameters().with_values(weight_lb=14100.0), TakeoffProcedure(), "off") != plan.key
@@ -59,8 +67,12 @@ def test_cto_not_possible_is_nan_not_a_number_made_up(plan):
 
 
 def test_invalid_fields_name_the_value_and_the_range():
-    good = {name: 0.5 * (low + high) for name, (low, high) in VALID_RANGES.items()}
+    # the nominal failure state (MODEL.md section 6: 10 ft, 425 ft, 44 kn in the 8 deg climb)
+    good = {"w_ft_s": 1.0, "u_ft_s": 74.0, "pitch_deg": 8.7, "pitch_rate_deg_s": 0.0, "rotor_speed_rad_s": 61.68,
+            "height_ft": 10.0, "distance_ft": 425.0, "airspeed_kn": 43.9, "thrust_lb": 7700.0, "stick_in": 0.4,
+            "nacelle_deg": 70.0, "power_available_hp": 2150.0, "power_required_hp": 2150.0}
     assert invalid_fields(good) == []
+    assert any("rotor_speed_rad_s missing" in p for p in invalid_fields({**good, "rotor_speed_rad_s": None}))
     bad = dict(good, height_ft=math.nan, airspeed_kn=math.inf, pitch_deg=80.0)
     problems = invalid_fields(bad)
     assert any("height_ft" in p and "not finite" in p for p in problems)
@@ -76,7 +88,7 @@ def test_replan_from_the_failure_state_reproduces_the_analysis(plan):
         result = replan(plan, warm_up_request(procedure, params, action, 100))
         assert result.kind == kind and result.status == "optimal"
         assert result.runway_required_ft == pytest.approx(entry[f"{kind}_runway_ft"], abs=0.5)
-        assert result.start_time_s == pytest.approx(entry[kind]["failure_point"]["time_s"] + params.pilot_delay_s)
+        assert result.start_time_s == pytest.approx(entry[kind]["failure_point"]["time_s"] + spec.PILOT_DELAY_S)
         assert result.iterations < 30  # warm from the neighbouring analysed solution
 
 

@@ -30,13 +30,18 @@ def _ambient_label(altitude_ft: float, temperature_c: float | None) -> str:
 
 
 def field_length(weight_lb: float, altitude_ft: float = 0.0, temperature_c: float | None = None,
-                 base: Parameters = Parameters()) -> dict:
-    """The decision at one weight and ambient (without the per-point curve)."""
-    from .decision_point import takeoff_decision
+                 base: Parameters = Parameters(), analysis=None) -> dict:
+    """The decision at one weight and ambient (without the per-point curve); ``analysis`` a DecisionAnalysis
+    whose chains start from its previous analysis (default: one of its own)."""
+    from .decision_point import DecisionAnalysis
     from .trim import TrimError
     params = at_ambient(base.with_values(weight_lb=weight_lb), altitude_ft, temperature_c)
     try:
-        result = takeoff_decision(params)
+        if analysis is None:
+            with DecisionAnalysis() as analysis:
+                result = analysis.decision(params)
+        else:
+            result = analysis.decision(params)
     except TrimError as error:
         return {"weight_lb": weight_lb, "field_length_required_ft": None, "status": "procedure not possible",
                 "reason": str(error)}
@@ -69,15 +74,16 @@ class MaxWeightQuery:
         return f"max_weight_{self.runway_ft:.0f}ft_{self.altitude_ft:.0f}ft_{t}"
 
 
-def chart_point(point: ChartPoint) -> dict:
+def chart_point(point: ChartPoint, analysis=None) -> dict:
     return {"key": point.key, "altitude_ft": point.altitude_ft, "temperature_c": point.temperature_c,
             "ambient": _ambient_label(point.altitude_ft, point.temperature_c),
-            **field_length(point.weight_lb, point.altitude_ft, point.temperature_c)}
+            **field_length(point.weight_lb, point.altitude_ft, point.temperature_c, analysis=analysis)}
 
 
-def maximum_weight(query: MaxWeightQuery, evaluate=None) -> dict:
-    """Largest weight whose field length required fits the runway (``evaluate(W) -> FLR or None``)."""
-    evaluate = evaluate or (lambda w: field_length(w, query.altitude_ft, query.temperature_c)
+def maximum_weight(query: MaxWeightQuery, analysis=None, evaluate=None) -> dict:
+    """Largest weight whose field length required fits the runway (``evaluate(W) -> FLR or None``; default:
+    field_length with ``analysis``)."""
+    evaluate = evaluate or (lambda w: field_length(w, query.altitude_ft, query.temperature_c, analysis=analysis)
                             ["field_length_required_ft"])
     known = dict(query.bracket)
 

@@ -316,13 +316,15 @@ def cmd_charts(args) -> int:
     if jobs < 1:
         raise BadInput(f"--jobs {jobs} is outside the valid range 1 or more")
     out = _output_dir(args.out)
-    points = run_sweep([ChartPoint(w, a, t) for a, t in ambients for w in weights], chart_point, out, jobs=jobs)
+    from .decision_point import DecisionAnalysis
+    points = run_sweep([ChartPoint(w, a, t) for a, t in ambients for w in weights], chart_point, out, jobs=jobs,
+                       worker_context=DecisionAnalysis)
     queries = []
     for a, t in ambients:
         known = tuple((p["weight_lb"], p["field_length_required_ft"]) for p in points
                       if p["altitude_ft"] == a and p["temperature_c"] == t)
         queries += [MaxWeightQuery(r, a, t, known) for r in runways]
-    limits = run_sweep(queries, maximum_weight, out, jobs=jobs)
+    limits = run_sweep(queries, maximum_weight, out, jobs=jobs, worker_context=DecisionAnalysis)
     command = "tiltrotor charts" + "".join(f" --ambient {a:g}:{'isa' if t is None else f'{t:g}'}"
                                            for a, t in ambients)
     write_atomically(out / "charts.json", to_json({"points": points, "maximum_weight": limits}))

@@ -10,6 +10,7 @@ and SciPy versions.  On a hit nothing of the model graph is built at all.
 
 Environment:
   TILTROTOR_CACHE_DIR  where the libraries go (default ~/.cache/tiltrotor_advisor)
+  TILTROTOR_PLAN_CACHE_DIR  where the advisor's decision plans go (default: plans/ in the above)
   TILTROTOR_COMPILE    0 to use CasADi's virtual machine instead (also the fallback,
                        announced on stderr, when no C compiler works)
 """
@@ -38,6 +39,11 @@ MODEL_MODULES = ("parameters", "aero_tables", "fourier_fit", "aero_fits", "smoot
 
 def cache_dir() -> Path:
     return Path(os.environ.get("TILTROTOR_CACHE_DIR", Path.home() / ".cache" / "tiltrotor_advisor"))
+
+
+def plan_cache_dir() -> Path:
+    """Where decision plans are cached: TILTROTOR_PLAN_CACHE_DIR, else ``plans/`` in cache_dir()."""
+    return Path(os.environ.get("TILTROTOR_PLAN_CACHE_DIR", cache_dir() / "plans"))
 
 
 def compiling_enabled() -> bool:

@@ -39,7 +39,6 @@ TIE_FT = 0.5  # field lengths this close count as equal when choosing the TDP
 GROUND_CTO_MAX_ITERATIONS = 300  # feasible ground CTOs take 11-25 warm iterations, infeasibility verdicts 140-500
 DEFAULT_GROUND_SPEEDS_KN = (20.0, 24.0, 28.0, 31.0, 34.0, 36.0, 38.0, 39.0)
 DEFAULT_HEIGHTS_FT = tuple(np.arange(0.0, 40.1, 2.5))
-_CHAIN_STARTS: dict = {}  # (problem, governor) -> warm start of the last analysis' first climb point
 
 
 @dataclass
@@ -110,24 +109,24 @@ def _summary(report: dict, warm=None) -> dict:
 
 
 def _climb_chain(problem: str, cases: list[FailureCase], indices: list[int], params: Parameters, governor: str,
-                 check: bool, keep: bool) -> tuple[dict, dict | None]:
-    """One problem at the climb points from lift-off upwards, each from its neighbour's solution; the chain
-    starts from the previous analysis' first point (a neighbour in weight or ambient), if any.
+                 check: bool, keep: bool, start: dict | None) -> tuple[dict, dict | None, dict | None]:
+    """One problem at the climb points from lift-off upwards, each from its neighbour's solution; the first
+    from ``start`` (the first point of an earlier analysis, a neighbour in weight or ambient), if given.
 
-    Returns {index: result} and the warm start of the first point (the ground CTO chain starts there).
+    Returns {index: result}, the warm start of the first point (the ground CTO chain starts there) and the
+    start for a later analysis (that warm start if the first point solved, else ``start``).
     """
-    warm = _CHAIN_STARTS.get((problem, governor))
-    results, first = {}, None
+    warm, results, first = start, {}, None
     for i in indices:
         results[i], warm = _solve(problem, cases[i], params, governor, warm, check, keep)
         if first is None:
             first = warm
             if results[i]["status"] == "optimal":
-                _CHAIN_STARTS[(problem, governor)] = warm
-    return results, first
+                start = warm
+    return results, first, start
 
 
-def _cto_chains(cases, climb, ground, params, governor, check, keep) -> dict:
+def _cto_chains(cases, climb, ground, params, governor, check, keep, start) -> tuple[dict, dict | None]:
     """The CTO up the climb, then down the ground roll from the CTO at lift-off.
 
     On the ground the chain walks towards the speed where lifting off at once stops being possible; a
@@ -135,7 +134,7 @@ def _cto_chains(cases, climb, ground, params, governor, check, keep) -> dict:
     each is capped at GROUND_CTO_MAX_ITERATIONS: a point not solved within it counts as not possible
     (status ``failed``, the conservative side for the decision), as do the slower points after it.
     """
-    results, warm = _climb_chain("cto", cases, climb, params, governor, check, keep)
+    results, warm, start = _climb_chain("cto", cases, climb, params, governor, check, keep, start)
     impossible_below = None
     for i in reversed(ground):  # from lift-off speed downwards
         if impossible_below is not None:  # lifting off slower with less speed and the same power: no better
@@ -147,43 +146,84 @@ def _cto_chains(cases, climb, ground, params, governor, check, keep) -> dict:
                                   max_iterations=GROUND_CTO_MAX_ITERATIONS)
         if results[i]["status"] in ("infeasible", "failed"):
             impossible_below = (cases[i].speed_kn, results[i]["status"])
-    return results
+    return results, start
 
 
-def _rto_chain(cases, climb, params, governor, check, keep) -> dict:
-    return _climb_chain("rto", cases, climb, params, governor, check, keep)[0]
+def _rto_chain(cases, climb, params, governor, check, keep, start) -> tuple[dict, dict | None]:
+    results, _, start = _climb_chain("rto", cases, climb, params, governor, check, keep, start)
+    return results, start
 
 
-_RTO_WORKER = None  # one process that keeps its RTO chain starts between analyses
+class DecisionAnalysis:
+    """Decision analyses one after another, each chain starting from the previous analysis' first point.
 
+    A neighbour in weight or ambient (a chart, a maximum-weight search) is a good start, so the chain
+    starts are kept here, explicitly, between the analyses of one ``DecisionAnalysis`` and nowhere else.
+    With ``jobs`` 2 the RTO chain runs in a second process while this one does the CTO chains (the same
+    solves, the same answers); that process lives as long as this object (``close``, or ``with``).
+    """
 
-def _rto_worker():
-    global _RTO_WORKER
-    if _RTO_WORKER is None:
-        _RTO_WORKER = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
-    return _RTO_WORKER
+    def __init__(self, jobs: int = 1):
+        if jobs not in (1, 2):
+            raise ValueError(f"jobs = {jobs!r}: the analysis has two independent chains, so 1 or 2")
+        self.jobs = jobs
+        self.chain_starts: dict = {}  # (problem, governor) -> warm start of the last analysis' first climb point
+        self._rto_process = None
+
+    def __enter__(self) -> "DecisionAnalysis":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self._rto_process is not None:
+            self._rto_process.shutdown()
+            self._rto_process = None
+
+    def curve(self, params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
+              cases: list[FailureCase] | None = None, check: bool = False, keep: bool = False) -> list[dict]:
+        """CTO and RTO for a failure at each point; each chain warm-started from its neighbour.
+
+        ``check`` re-flies every answer with CVODES (resimulation.py); off by default for speed.  ``keep``
+        keeps every solved trajectory and warm start in the entry's "cto"/"rto" dicts.
+        """
+        cases = cases or failure_cases(procedure)
+        climb = [i for i, c in enumerate(cases) if c.phase == "climb"]
+        ground = [i for i, c in enumerate(cases) if c.phase == "ground"]
+        rto_start, cto_start = (self.chain_starts.get((problem, governor)) for problem in ("rto", "cto"))
+        if self.jobs > 1:
+            if self._rto_process is None:
+                self._rto_process = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+            rto_future = self._rto_process.submit(_rto_chain, cases, climb, params, governor, check, keep, rto_start)
+            cto, cto_start = _cto_chains(cases, climb, ground, params, governor, check, keep, cto_start)
+            rto, rto_start = rto_future.result()
+        else:
+            cto, cto_start = _cto_chains(cases, climb, ground, params, governor, check, keep, cto_start)
+            rto, rto_start = _rto_chain(cases, climb, params, governor, check, keep, rto_start)
+        self.chain_starts.update({("cto", governor): cto_start, ("rto", governor): rto_start})
+        return _entries(cases, procedure, params, cto, rto)
+
+    def decision(self, params: Parameters, runway_available_ft: float | None = None, governor: str = "off",
+                 procedure: TakeoffProcedure = TakeoffProcedure(), check: bool = False) -> dict:
+        started = time.perf_counter()
+        curve = self.curve(params, procedure, governor, check=check)
+        result = decide(curve, runway_available_ft)
+        solves = sum(1 for e in curve for p in ("cto", "rto") if e[p].get("iterations"))
+        return {**result, "weight_lb": params.weight_lb, "governor": governor, "curve": curve,
+                "solves": solves, "jobs": self.jobs, "wall_time_s": time.perf_counter() - started}
 
 
 def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
                    cases: list[FailureCase] | None = None, check: bool = False, keep: bool = False,
                    jobs: int = 1) -> list[dict]:
-    """CTO and RTO for a failure at each point; each chain warm-started from its neighbour.
+    """One analysis on its own (DecisionAnalysis.curve): nothing carried in from or out to any other."""
+    with DecisionAnalysis(jobs) as analysis:
+        return analysis.curve(params, procedure, governor, cases, check, keep)
 
-    ``check`` re-flies every answer with CVODES (resimulation.py); off by default for speed.  ``keep``
-    keeps every solved trajectory and warm start in the entry's "cto"/"rto" dicts.  With ``jobs`` 2 the
-    RTO chain runs in a second process (kept for later analyses) while this one does the CTO chains: the
-    same solves, the same answers.
-    """
-    cases = cases or failure_cases(procedure)
-    climb = [i for i, c in enumerate(cases) if c.phase == "climb"]
+
+def _entries(cases, procedure, params, cto, rto) -> list[dict]:
     ground = [i for i, c in enumerate(cases) if c.phase == "ground"]
-    if jobs > 1:
-        rto_future = _rto_worker().submit(_rto_chain, cases, climb, params, governor, check, keep)
-        cto = _cto_chains(cases, climb, ground, params, governor, check, keep)
-        rto = rto_future.result()
-    else:
-        cto = _cto_chains(cases, climb, ground, params, governor, check, keep)
-        rto = _rto_chain(cases, climb, params, governor, check, keep)
     for i in ground:
         rto[i] = {"status": "optimal", "runway_ft": ground_rto_runway_ft(cases[i], procedure, params),
                   "iterations": 0, "max_resimulation_error_ft": None, "model": "delay at a, then braking at 0.2 g"}
@@ -255,9 +295,6 @@ def decide(curve: list[dict], runway_available_ft: float | None = None) -> dict:
 
 def takeoff_decision(params: Parameters, runway_available_ft: float | None = None, governor: str = "off",
                      procedure: TakeoffProcedure = TakeoffProcedure(), check: bool = False, jobs: int = 1) -> dict:
-    started = time.perf_counter()
-    curve = decision_curve(params, procedure, governor, check=check, jobs=jobs)
-    result = decide(curve, runway_available_ft)
-    solves = sum(1 for e in curve for p in ("cto", "rto") if e[p].get("iterations"))
-    return {**result, "weight_lb": params.weight_lb, "governor": governor, "curve": curve,
-            "solves": solves, "jobs": jobs, "wall_time_s": time.perf_counter() - started}
+    """One analysis on its own (DecisionAnalysis.decision)."""
+    with DecisionAnalysis(jobs) as analysis:
+        return analysis.decision(params, runway_available_ft, governor, procedure, check)

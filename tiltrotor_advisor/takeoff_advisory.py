@@ -30,10 +30,11 @@ import math
 import pickle
 import time
 from dataclasses import asdict, dataclass, replace
+from pathlib import Path
 
 import numpy as np
 
-from .compiled import cache_dir, source_key
+from .compiled import plan_cache_dir, source_key
 from .decision_point import BRAKING_G, decide, decision_curve
 from .optimal_takeoff import optimizer
 from .parameters import GRAVITY_FT_S2, KNOT_TO_FT_S, Parameters
@@ -143,12 +144,13 @@ def plan_key(params: Parameters, procedure: TakeoffProcedure, governor: str) -> 
 
 
 def compute_plan(params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
-                 use_cache: bool = True) -> DecisionPlan:
-    """The decision analysis with every solution kept; read from / written to the disk cache."""
+                 use_cache: bool = True, cache_folder: Path | None = None) -> DecisionPlan:
+    """The decision analysis with every solution kept; read from / written to the disk cache in
+    ``cache_folder`` (default compiled.plan_cache_dir())."""
     params.validate()
     procedure.validate()
     key = plan_key(params, procedure, governor)
-    path = cache_dir() / "plans" / f"plan_{key}.pkl"
+    path = Path(cache_folder or plan_cache_dir()) / f"plan_{key}.pkl"
     if use_cache and path.exists():
         try:
             with path.open("rb") as stream:
