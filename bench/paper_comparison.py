@@ -13,9 +13,9 @@ import json
 import time
 from pathlib import Path
 
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.solve import solve_case
-from tiltrotor_advisor.takeoff import TakeoffProcedure
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.optimal.case import solve_case
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
 
 PAPER = {  # STUDIES.md, runway length in ft
     "governor off (nominal)": ({}, "off", 667, 802),

@@ -28,8 +28,8 @@ FAILURE_HEIGHTS_FT = (5.0, 10.0, 20.0, 30.0)
 
 def _nominal_states(count: int) -> tuple[list, float]:
     """The states of the nominal takeoff, and the mean time of one 0.02 s simulator step (ms)."""
-    from tiltrotor_advisor.flight_simulation import TakeoffSimulation
-    from tiltrotor_advisor.parameters import Parameters
+    from tiltrotor_advisor.simulation.takeoff_simulation import TakeoffSimulation
+    from tiltrotor_advisor.model.parameters import Parameters
     simulation = TakeoffSimulation(Parameters())
     started = time.perf_counter()
     states = [simulation.step(0.02) for _ in range(count)]
@@ -37,10 +37,11 @@ def _nominal_states(count: int) -> tuple[list, float]:
 
 
 def _failure_state(height_ft: float):
-    from tiltrotor_advisor.parameters import KNOT_TO_FT_S, Parameters
-    from tiltrotor_advisor.planner_process import warm_up_request
-    from tiltrotor_advisor.takeoff import TakeoffProcedure
-    from tiltrotor_advisor.takeoff_advisory import CONTINUE
+    from tiltrotor_advisor.model.units import KNOT_TO_FT_S
+    from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.advisory.planner_process import warm_up_request
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
+    from tiltrotor_advisor.advisory.plan import CONTINUE
     request = warm_up_request(TakeoffProcedure(failure_height_ft=height_ft), Parameters(), CONTINUE, 100)
     return SimpleNamespace(time_s=request.time_s, state=request.state, control=request.control,
                            power_available_hp=request.power_before_failure_hp,

@@ -22,9 +22,9 @@ import numpy as np
 COLD = """
 import json, time
 started = time.perf_counter()
-from tiltrotor_advisor.optimal_takeoff import optimizer
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
+from tiltrotor_advisor.optimal.optimizer import optimizer
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
 imported = time.perf_counter()
 p = Parameters(); ic = initial_condition(TakeoffProcedure(), p)
 ready = time.perf_counter()
@@ -70,9 +70,9 @@ WARM_CASES = {"weight +100 lb": ({"weight_lb": 14100.0}, {}), "weight +500 lb": 
 
 def warm(kind: str, transcription: str, repeats: int = 5) -> dict:
     """Re-solves from the nominal primal-dual solution: neighbours of a sweep and an on-line re-plan."""
-    from tiltrotor_advisor.optimal_takeoff import optimizer
-    from tiltrotor_advisor.parameters import Parameters
-    from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
+    from tiltrotor_advisor.optimal.optimizer import optimizer
+    from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
     p = Parameters()
     opt = optimizer(kind, transcription, 20)
     nominal, start = opt.solve(initial_condition(TakeoffProcedure(), p), p, check=False)
@@ -93,9 +93,9 @@ def slsqp_baseline(kind: str) -> dict:
     """The paper's method: 21-node forward differences, finite-difference Jacobians, an SQP solver."""
     from scipy.optimize import minimize
 
-    from tiltrotor_advisor.optimal_takeoff import optimizer
-    from tiltrotor_advisor.parameters import Parameters
-    from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
+    from tiltrotor_advisor.optimal.optimizer import optimizer
+    from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
     p = Parameters()
     opt = optimizer(kind, "paper", 20)
     ic = initial_condition(TakeoffProcedure(), p)

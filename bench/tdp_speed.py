@@ -24,8 +24,8 @@ def _command(jobs: int) -> tuple[float, dict]:
 def main() -> dict:
     command_wall, result = _command(2)  # the command's default on this 2-core machine
     command_wall_1, result_1 = _command(1)
-    from tiltrotor_advisor.decision_point import takeoff_decision
-    from tiltrotor_advisor.parameters import Parameters
+    from tiltrotor_advisor.optimal.decision import takeoff_decision
+    from tiltrotor_advisor.model.parameters import Parameters
     # the same neighbour (14,000 -> 14,100 lb) both ways; each run warms its chains at 14,000 lb first
     takeoff_decision(Parameters(), jobs=1)
     again_1 = takeoff_decision(Parameters().with_values(weight_lb=14100.0), 1000.0, jobs=1)

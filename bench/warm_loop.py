@@ -15,9 +15,9 @@ import time
 
 import casadi as ca
 
-from tiltrotor_advisor.optimal_takeoff import optimizer
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
+from tiltrotor_advisor.optimal.optimizer import optimizer
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
 
 
 def _value(text: str):

@@ -3,8 +3,8 @@ import tempfile
 
 import pytest
 
-from tiltrotor_advisor.dynamics import model
-from tiltrotor_advisor.parameters import Parameters
+from tiltrotor_advisor.model.dynamics import model
+from tiltrotor_advisor.model.parameters import Parameters
 
 
 def pytest_configure(config):

@@ -79,8 +79,8 @@ OPTIMAL_CASES = {  # STUDIES.md's four cases with the paper's numbers
 
 
 def equations_of_motion() -> dict:
-    from tiltrotor_advisor.dynamics import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES, model
-    from tiltrotor_advisor.parameters import Parameters
+    from tiltrotor_advisor.model.dynamics import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES, model
+    from tiltrotor_advisor.model.parameters import Parameters
     xv15, params = model(), Parameters()
     answers = {}
     for name, (state, control, power_hp) in DERIVATIVE_POINTS.items():
@@ -95,9 +95,9 @@ def equations_of_motion() -> dict:
 
 
 def trim() -> dict:
-    from tiltrotor_advisor.parameters import Parameters
-    from tiltrotor_advisor.power_breakdown import power_breakdown
-    from tiltrotor_advisor.trim import trim as solve_trim
+    from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.model.power_breakdown import power_breakdown
+    from tiltrotor_advisor.model.trim import trim as solve_trim
     answers = {}
     for name, (speed, gamma, nacelle, accel, weight) in TRIM_POINTS.items():
         params = Parameters(weight_lb=weight)
@@ -116,8 +116,8 @@ def trim() -> dict:
 
 
 def power_curve() -> dict:
-    from tiltrotor_advisor.parameters import Parameters
-    from tiltrotor_advisor.power_curve import power_curve as curve
+    from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.model.power_curve import power_curve as curve
     result = curve(POWER_CURVE["nacelles_deg"], POWER_CURVE["speeds_kn"],
                    Parameters(weight_lb=POWER_CURVE["weight_lb"]))
     answers = {}
@@ -131,9 +131,9 @@ def power_curve() -> dict:
 
 
 def procedure() -> dict:
-    from tiltrotor_advisor.dynamics import STATE_NAMES
-    from tiltrotor_advisor.parameters import Parameters
-    from tiltrotor_advisor.takeoff import TakeoffProcedure, failure_point, initial_condition
+    from tiltrotor_advisor.model.dynamics import STATE_NAMES
+    from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, failure_point, initial_condition
     answers = {}
     for height in (0.0, 10.0, 35.0):
         distance, speed, time_s, ground_run = failure_point(TakeoffProcedure(failure_height_ft=height))
@@ -148,9 +148,9 @@ def procedure() -> dict:
 
 
 def optimal() -> dict:
-    from tiltrotor_advisor.parameters import Parameters
-    from tiltrotor_advisor.solve import solve_case
-    from tiltrotor_advisor.takeoff import TakeoffProcedure
+    from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.optimal.case import solve_case
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
     answers = {}
     for label, (values, governor) in OPTIMAL_CASES.items():
         for problem in ("cto", "rto"):
@@ -168,8 +168,8 @@ def optimal() -> dict:
 
 
 def decision() -> dict:
-    from tiltrotor_advisor.decision_point import takeoff_decision
-    from tiltrotor_advisor.parameters import Parameters
+    from tiltrotor_advisor.optimal.decision import takeoff_decision
+    from tiltrotor_advisor.model.parameters import Parameters
     result = takeoff_decision(Parameters(), runway_available_ft=1000.0, jobs=1)
     answers = {"nominal": {"tdp_distance_ft": result["tdp"]["distance_ft"], "tdp_height_ft": result["tdp"]["height_ft"],
                            "tdp_speed_kn": result["tdp"]["speed_kn"], "tdp_phase": result["tdp"]["phase"],
@@ -202,7 +202,7 @@ DEMO_RUNS = {"failure_at_10ft": (), "failure_on_the_ground_roll_at_150ft": ("--f
 
 
 def demo() -> dict:
-    from tiltrotor_advisor.demo import ros_environment
+    from tiltrotor_advisor.launch import ros_environment
     answers = {}
     with tempfile.TemporaryDirectory() as folder:
         for label, options in DEMO_RUNS.items():

@@ -15,10 +15,10 @@ from tiltrotor_advisor.nodes.harness import Collector, private_environment, star
 from tiltrotor_advisor.nodes.advisor import LATCHED, STREAM  # noqa: E402
 import spec  # noqa: E402
 from spec import KNOT_FT_S  # noqa: E402
-from tiltrotor_advisor.parameters import Parameters  # noqa: E402
-from tiltrotor_advisor.planner_process import warm_up_request  # noqa: E402
-from tiltrotor_advisor.takeoff import TakeoffProcedure  # noqa: E402
-from tiltrotor_advisor.takeoff_advisory import CONTINUE  # noqa: E402
+from tiltrotor_advisor.model.parameters import Parameters  # noqa: E402
+from tiltrotor_advisor.advisory.planner_process import warm_up_request  # noqa: E402
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure  # noqa: E402
+from tiltrotor_advisor.advisory.plan import CONTINUE  # noqa: E402
 
 TOPICS = {"/tiltrotor/advisory": (Advisory, STREAM), "/tiltrotor/reference/cto": (ReferenceTrajectory, LATCHED),
           "/tiltrotor/reference/rto": (ReferenceTrajectory, LATCHED),

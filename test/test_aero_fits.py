@@ -4,8 +4,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from tiltrotor_advisor import aero_tables
-from tiltrotor_advisor.aero_fits import xv15_coefficients
+from tiltrotor_advisor.model import aero_tables
+from tiltrotor_advisor.model.aero_fits import xv15_coefficients
 
 C = xv15_coefficients()
 

@@ -1,8 +1,8 @@
 import casadi as ca
 import numpy as np
 
-from tiltrotor_advisor.aerodynamics import airframe, slipstream_area, slipstream_area_as_printed
-from tiltrotor_advisor.parameters import Parameters
+from tiltrotor_advisor.model.aerodynamics import airframe, slipstream_area, slipstream_area_as_printed
+from tiltrotor_advisor.model.parameters import Parameters
 
 U, N = ca.SX.sym("u"), ca.SX.sym("n")
 P = Parameters()

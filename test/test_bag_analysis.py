@@ -11,9 +11,8 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
-from tiltrotor_advisor.bag_analysis import analysis_figure, analyze, read_bag, summary_text
+from tiltrotor_advisor.recording.bag_analysis import analysis_figure, analyze, read_bag, summary_text
 import spec
-from tiltrotor_advisor.parameters import Parameters
 
 MSG_DIR = Path(__file__).resolve().parents[1] / "msg_defs" / "tiltrotor_msgs" / "msg"
 WALL0_NS = 1_700_000_000 * 10**9  # wall clock at brake release

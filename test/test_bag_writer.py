@@ -30,7 +30,7 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from std_msgs.msg import String
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory, TrajectoryPoint
 
-from tiltrotor_advisor.bag_writer import (
+from tiltrotor_advisor.recording.bag_writer import (
     NO_MESSAGE_TIME_NS,
     BagError,
     BagWriter,
@@ -260,7 +260,7 @@ WRITER_CHILD = """
     import sys
     from rclpy.serialization import serialize_message
     from std_msgs.msg import String
-    from tiltrotor_advisor.bag_writer import BagWriter, OfferedQos
+    from tiltrotor_advisor.recording.bag_writer import BagWriter, OfferedQos
     bag = BagWriter(sys.argv[1], chunk_size_bytes=1024, compression=sys.argv[2])
     bag.add_topic("/chatter", "std_msgs/msg/String", [OfferedQos()])
     """
@@ -331,7 +331,7 @@ def test_full_disk_stops_the_bag_and_keeps_the_finished_chunks(tmp_path):
 
     child = run_child(WRITER_CHILD + """
     import json
-    from tiltrotor_advisor.bag_writer import BagWriteError
+    from tiltrotor_advisor.recording.bag_writer import BagWriteError
     try:
         for i in range(100_000):
             bag.write("/chatter", serialize_message(String(data=f"message {i}" + "x" * 100)), 1_000 + i)

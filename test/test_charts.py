@@ -7,10 +7,10 @@ import sys
 
 import pytest
 
-from tiltrotor_advisor.atmosphere import at_ambient, density_ratio
-from tiltrotor_advisor.charts import MaxWeightQuery, maximum_weight
+from tiltrotor_advisor.model.atmosphere import at_ambient, density_ratio
+from tiltrotor_advisor.analysis.charts import MaxWeightQuery, maximum_weight
 from tiltrotor_advisor.cli import main
-from tiltrotor_advisor.parameters import ParameterError, Parameters
+from tiltrotor_advisor.model.parameters import ParameterError, Parameters
 
 ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 

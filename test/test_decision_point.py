@@ -9,10 +9,10 @@ import sys
 import pytest
 
 from tiltrotor_advisor.cli import main
-from tiltrotor_advisor.decision_point import decide, failure_cases, ground_rto_runway_ft
+from tiltrotor_advisor.optimal.decision import decide, failure_cases, ground_rto_runway_ft
 from spec import BRAKING_G, GRAVITY_FT_S2, KNOT_FT_S as KNOT_TO_FT_S, PILOT_DELAY_S
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.takeoff import TakeoffProcedure
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
 
 ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 
@@ -102,7 +102,7 @@ def test_tdp_bad_input_is_refused_before_any_solve(argv, message, capsys):
 
 
 def test_two_processes_solve_the_same_chains_to_the_same_answers():
-    from tiltrotor_advisor.decision_point import decision_curve
+    from tiltrotor_advisor.optimal.decision import decision_curve
     procedure, params = TakeoffProcedure(), Parameters().with_values(weight_lb=14200.0)
     cases = failure_cases(procedure, ground_speeds_kn=(36.0,), heights_ft=(0.0, 10.0))
     one = decision_curve(params, procedure, cases=cases, jobs=1)
@@ -115,7 +115,7 @@ def test_two_processes_solve_the_same_chains_to_the_same_answers():
 
 
 def test_a_ground_cto_not_solved_within_its_cap_counts_as_not_possible_below_too(monkeypatch):
-    from tiltrotor_advisor import decision_point
+    from tiltrotor_advisor.optimal import decision as decision_point
     monkeypatch.setattr(decision_point, "GROUND_CTO_MAX_ITERATIONS", 2)  # no ground CTO converges in 2
     cases = failure_cases(TakeoffProcedure(), ground_speeds_kn=(30.0, 36.0), heights_ft=(0.0,))
     curve = decision_point.decision_curve(Parameters(), cases=cases)

@@ -9,7 +9,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 
 import reference_answers
-from tiltrotor_advisor.demo import ros_environment
+from tiltrotor_advisor.launch import ros_environment
 
 REFERENCE = reference_answers.stored()["groups"]["demo"]["answers"]
 

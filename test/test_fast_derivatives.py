@@ -10,11 +10,11 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from tiltrotor_advisor import compiled
-from tiltrotor_advisor.composite_nlp import CompositeNlp, Evaluation, Pointwise
-from tiltrotor_advisor.expansion import Expanded, Recording
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.transcription import N_CONTROLS, takeoff_ode
+from tiltrotor_advisor.model import compiled
+from tiltrotor_advisor.optimal.composite_nlp import CompositeNlp, Evaluation, Pointwise
+from tiltrotor_advisor.model.expansion import Expanded, Recording
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.optimal.transcription import N_CONTROLS, takeoff_ode
 
 RNG = np.random.default_rng(7)
 P = np.r_[0.5, 2100.0, Parameters().as_vector()]
@@ -108,11 +108,15 @@ def test_composite_rejects_inputs_nonlinear_in_the_decision_variables():
         CompositeNlp(w, p, bad.outputs[0] + w[3], w[4] - bad.outputs[1], [bad])
 
 
-def test_the_cache_key_covers_every_module_the_model_imports():
+def test_the_cache_key_covers_every_module_the_generated_code_imports():
+    """Every package module reachable from the generated functions (the model, the optimiser's ODE, the
+    procedure's pilot delay) is a file the compiled libraries' key hashes (compiled.source_files)."""
     import importlib
-    import tiltrotor_advisor.dynamics as dynamics_module
+    from pathlib import Path
     package = "tiltrotor_advisor."
-    seen, stack = set(), [dynamics_module]
+    roots = ["tiltrotor_advisor.model.dynamics", "tiltrotor_advisor.model.trim", "tiltrotor_advisor.optimal.transcription",
+             "tiltrotor_advisor.takeoff.procedure"]
+    seen, stack = set(roots), [importlib.import_module(name) for name in roots]
     while stack:
         module = stack.pop()
         for value in vars(module).values():
@@ -120,9 +124,10 @@ def test_the_cache_key_covers_every_module_the_model_imports():
             if name and name.startswith(package) and name not in seen:
                 seen.add(name)
                 stack.append(importlib.import_module(name))
-    short = {name[len(package):] for name in seen}
-    assert short <= set(compiled.MODEL_MODULES), short - set(compiled.MODEL_MODULES)
-    assert {"dynamics", "aero_fits", "rotor", "expansion"} <= short
+    hashed = {path.resolve() for path in compiled.source_files(compiled.GENERATED_FROM)}
+    files = {Path(importlib.import_module(name).__file__).resolve() for name in seen}
+    assert files <= hashed, sorted(str(f) for f in files - hashed)
+    assert any(path.suffix == ".csv" for path in hashed)  # the GTRS tables too
 
 
 def _square_library(tmp_path, monkeypatch, **environment):
@@ -201,8 +206,8 @@ def test_a_memoized_function_returns_its_values_and_reuses_only_recent_results(t
 
 
 def test_a_warm_solve_computes_the_first_pass_once_for_constraints_jacobian_and_hessian():
-    from tiltrotor_advisor.optimal_takeoff import optimizer
-    from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
+    from tiltrotor_advisor.optimal.optimizer import optimizer
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
     if not compiled.compiling_enabled():
         pytest.fail("this test needs the compiled model functions (gcc)")
     params = Parameters()

@@ -13,12 +13,12 @@ import pytest
 
 import spec
 from spec import BRAKING_G, GRAVITY_FT_S2, KNOT_FT_S as KNOT_TO_FT_S
-from tiltrotor_advisor.decision_point import failure_cases, ground_rto_runway_ft
-from tiltrotor_advisor.flight_simulation import FailureTrigger, TakeoffSimulation, reference_from_report
-from tiltrotor_advisor.parameters import ParameterError, Parameters
-from tiltrotor_advisor.solve import solve_case
-from tiltrotor_advisor.takeoff import TakeoffProcedure, failure_point, initial_condition
-from tiltrotor_advisor.takeoff_advisory import braking_trajectory
+from tiltrotor_advisor.optimal.decision import failure_cases, ground_rto_runway_ft
+from tiltrotor_advisor.simulation.takeoff_simulation import FailureTrigger, TakeoffSimulation, reference_from_report
+from tiltrotor_advisor.model.parameters import ParameterError, Parameters
+from tiltrotor_advisor.optimal.case import solve_case
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, failure_point, initial_condition
+from tiltrotor_advisor.advisory.plan import braking_trajectory
 
 DT = 0.02  # the node's 50 Hz
 

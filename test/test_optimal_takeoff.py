@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import spec
-from tiltrotor_advisor.optimal_takeoff import optimizer
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.solve import solve_case
-from tiltrotor_advisor.takeoff import TakeoffProcedure
+from tiltrotor_advisor.optimal.optimizer import optimizer
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.optimal.case import solve_case
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
 
 P = Parameters()
 TOL = 1e-6

@@ -4,7 +4,7 @@ import sys
 
 import pytest
 
-from tiltrotor_advisor.parameters import ParameterError, Parameters, aircraft_constants
+from tiltrotor_advisor.model.parameters import ParameterError, Parameters, aircraft_constants
 
 VARIED_BY_LATER_STUDIES = ["weight_lb", "k_ind", "blade_cd", "eta_p", "rotor_inertia", "p_oei_hp", "pilot_delay_s"]
 

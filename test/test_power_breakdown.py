@@ -2,9 +2,9 @@ import math
 
 import pytest
 
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.power_breakdown import power_breakdown
-from tiltrotor_advisor.trim import trim
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.model.power_breakdown import power_breakdown
+from tiltrotor_advisor.model.trim import trim
 
 
 @pytest.mark.parametrize("speed, nacelle", [(0.0, 90.0), (46.0, 70.0), (100.0, 60.0)])

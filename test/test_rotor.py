@@ -3,7 +3,7 @@
 import casadi as ca
 import numpy as np
 
-from tiltrotor_advisor import rotor
+from tiltrotor_advisor.model import rotor
 
 UC, UT = ca.SX.sym("uc"), ca.SX.sym("ut")
 INFLOW = ca.Function("v", [UC, UT], [rotor.induced_velocity_ratio(UC, UT), rotor.momentum_inflow(UC, UT),
@@ -52,7 +52,7 @@ def test_inflow_is_continuous_through_the_vortex_ring_boundary():
 
 
 def test_hover_power_at_13000_lb_is_near_the_xv15_anchor():
-    from tiltrotor_advisor.parameters import Parameters
-    from tiltrotor_advisor.trim import trim
+    from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.model.trim import trim
     result = trim(0.0, 0.0, 90.0, params=Parameters(weight_lb=13000))
     assert 1900 < result.power_required_hp < 2300  # XV15_DATA.md: about 2,100 rotor shp

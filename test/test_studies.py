@@ -8,8 +8,8 @@ import sys
 import pytest
 
 from tiltrotor_advisor.cli import main
-from tiltrotor_advisor.studies import STUDIES, cases, run_case
-from tiltrotor_advisor.sweep import run_sweep
+from tiltrotor_advisor.analysis.studies import STUDIES, cases, run_case
+from tiltrotor_advisor.analysis.sweep import run_sweep
 
 ENV = {**os.environ, "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
 

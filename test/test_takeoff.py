@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from tiltrotor_advisor.parameters import ParameterError, Parameters
-from tiltrotor_advisor.takeoff import TakeoffProcedure, failure_point, initial_condition
+from tiltrotor_advisor.model.parameters import ParameterError, Parameters
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, failure_point, initial_condition
 
 
 def test_nominal_failure_point_matches_the_spec_numbers():
@@ -37,7 +37,7 @@ def test_pilot_delay_adds_about_75_ft(nominal):
 
 
 def test_power_required_equals_power_available_through_the_delay(nominal, xv15):
-    from tiltrotor_advisor.rotor import power_available
+    from tiltrotor_advisor.model.rotor import power_available
     p = Parameters()
     times = nominal.delay_history["time_s"]
     for t, state, thrust in list(zip(times, nominal.delay_history["states"], nominal.delay_history["thrust_lb"]))[::5]:

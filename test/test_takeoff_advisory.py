@@ -8,11 +8,11 @@ import pytest
 
 import spec
 from spec import KNOT_FT_S as KNOT_TO_FT_S
-from tiltrotor_advisor.decision_point import ground_rto_runway_ft, FailureCase
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.planner_process import PlannerProcess, warm_up_request
-from tiltrotor_advisor.takeoff import TakeoffProcedure
-from tiltrotor_advisor.takeoff_advisory import (CONTINUE, REJECT, advise, braking_trajectory,
+from tiltrotor_advisor.optimal.decision import ground_rto_runway_ft, FailureCase
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.advisory.planner_process import PlannerProcess, warm_up_request
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
+from tiltrotor_advisor.advisory.plan import (CONTINUE, REJECT, advise, braking_trajectory,
                                                 compute_plan, fallback, invalid_fields, plan_key, replan)
 
 

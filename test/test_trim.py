@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from spec import GRAVITY_FT_S2, KNOT_FT_S as KNOT_TO_FT_S
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.trim import TrimError, trim
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.model.trim import TrimError, trim
 
 CASES = [(0.0, 0.0, 90.0, 0.0), (60.0, 0.0, 75.0, 0.0), (44.0, 8.0, 70.0, 0.2), (120.0, 0.0, 0.0, 0.0),
          (40.0, 8.0, 70.0, 0.2), (80.0, -3.0, 60.0, -0.1)]

@@ -21,10 +21,10 @@ import time
 import casadi as ca
 import numpy as np
 
-from tiltrotor_advisor.optimal_takeoff import FINAL_TIME_RANGE_S, PROBLEMS, RADIUS_FT, EndPoint, optimizer
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
-from tiltrotor_advisor.transcription import N_CONTROLS, N_STATES, SCALE, SECONDS_PER_TAU, TakeoffOde, takeoff_ode
+from tiltrotor_advisor.optimal.optimizer import FINAL_TIME_RANGE_S, PROBLEMS, RADIUS_FT, EndPoint, optimizer
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
+from tiltrotor_advisor.optimal.transcription import N_CONTROLS, N_STATES, SCALE, SECONDS_PER_TAU, TakeoffOde, takeoff_ode
 
 INTERVALS, DEGREE = 20, 3
 NX, NU = N_STATES + N_CONTROLS + 1, N_CONTROLS + N_STATES * DEGREE

@@ -18,9 +18,9 @@ import numpy as np
 import scipy.sparse as sparse
 import scipy.sparse.linalg as sparse_linalg
 
-from tiltrotor_advisor.optimal_takeoff import optimizer
-from tiltrotor_advisor.parameters import Parameters
-from tiltrotor_advisor.takeoff import TakeoffProcedure, initial_condition
+from tiltrotor_advisor.optimal.optimizer import optimizer
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
 
 ACTIVE_MULTIPLIER = 1e-8
 NEIGHBOURS = {"+100 lb": ({"weight_lb": 14100.0}, {}), "+500 lb": ({"weight_lb": 14500.0}, {}),

@@ -27,8 +27,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Path
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
-from ..planner_process import PlannerProcess
-from ..takeoff_advisory import (CONTINUE, ReplanRequest, ReplanResult, advise, invalid_fields, nearest_index,
+from ..advisory.planner_process import PlannerProcess
+from ..advisory.plan import (CONTINUE, ReplanRequest, ReplanResult, advise, invalid_fields, nearest_index,
                                 reference_of)
 from . import conversion
 from .declared import declare_model, float_range, run_node

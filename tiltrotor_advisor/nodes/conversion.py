@@ -15,7 +15,7 @@ from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory, TrajectoryPoint
 
-from ..parameters import KNOT_TO_FT_S
+from ..model.units import KNOT_TO_FT_S
 
 FT_TO_M = 0.3048
 FRAME_ID = "runway"

@@ -15,8 +15,8 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from ..parameters import ParameterError, Parameters
-from ..takeoff import TakeoffProcedure
+from ..model.parameters import ParameterError, Parameters
+from ..takeoff.procedure import TakeoffProcedure
 
 
 def float_range(low: float, high: float) -> dict:

@@ -12,7 +12,7 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
-from ..demo import node_command, ros_environment, stop
+from ..launch import node_command, ros_environment, stop
 
 
 def private_environment() -> dict:

@@ -26,7 +26,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from tiltrotor_advisor.bag_writer import DEFAULT_CHUNK_SIZE_BYTES, BagError, BagWriteError, BagWriter, OfferedQos
+from tiltrotor_advisor.recording.bag_writer import DEFAULT_CHUNK_SIZE_BYTES, BagError, BagWriteError, BagWriter, OfferedQos
 from tiltrotor_advisor.nodes.declared import SPIN_PERIOD_S, init_stopped_by_signals
 
 PACKAGE_TOPIC_PREFIX = "/tiltrotor/"

@@ -19,8 +19,8 @@ from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
-from ..flight_simulation import FailureTrigger, TakeoffSimulation
-from ..parameters import ParameterError
+from ..simulation.takeoff_simulation import FailureTrigger, TakeoffSimulation
+from ..model.parameters import ParameterError
 from . import conversion
 from .advisor import LATCHED, STREAM
 from .declared import declare_model, float_range, run_node

@@ -1,0 +1,85 @@
+"""The advisor's planner in its own process, so that no solve ever holds up the state callback.
+
+The node talks to it through a pipe: at start the worker computes (or reads
+from the disk cache) the decision plan and sends its summary; then it
+answers re-plan requests.  Before saying it is ready it flies one re-plan
+at the nominal failure point, so that the first real one finds every solver
+built and every compiled library loaded.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import traceback
+from dataclasses import asdict
+
+from ..model.parameters import Parameters
+from ..takeoff.procedure import TakeoffProcedure, initial_condition
+from .plan import CONTINUE, REJECT, ReplanRequest, compute_plan, replan
+
+
+def warm_up_request(procedure: TakeoffProcedure, params: Parameters, action: str, max_iterations: int) -> ReplanRequest:
+    """A re-plan request at the procedure's own failure point (its state before the pilot delay)."""
+    initial = initial_condition(procedure, params)
+    history = initial.delay_history
+    control = [history["thrust_lb"][0], initial.control[1], initial.control[2]]
+    return ReplanRequest(initial.failure.time_s, history["states"][0], control,
+                         initial.failure.power_before_failure_hp, action, False, max_iterations)
+
+
+def _serve(connection, params: Parameters, procedure: TakeoffProcedure, governor: str, max_iterations: int):
+    try:
+        plan = compute_plan(params, procedure, governor)
+        for action in (CONTINUE, REJECT):
+            replan(plan, warm_up_request(procedure, params, action, max_iterations))
+        connection.send(("plan", plan.summary()))
+    except Exception as error:  # the node reports it; nothing to plan with
+        connection.send(("error", f"{type(error).__name__}: {error}\n{traceback.format_exc()}"))
+        return
+    while True:
+        try:
+            message = connection.recv()
+        except (EOFError, OSError):
+            return
+        if message is None:
+            return
+        try:
+            connection.send(("replanned", asdict(replan(plan, message))))
+        except Exception as error:
+            connection.send(("replan_error", f"{type(error).__name__}: {error}"))
+
+
+class PlannerProcess:
+    """Start the worker; ``send`` a ReplanRequest; ``receive`` its answers (with a timeout)."""
+
+    def __init__(self, params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
+                 max_iterations: int = 100):
+        context = multiprocessing.get_context("spawn")
+        self._connection, child = context.Pipe()
+        self.process = context.Process(target=_serve, args=(child, params, procedure, governor, max_iterations),
+                                       name="tiltrotor_planner", daemon=True)
+        self.process.start()
+        child.close()
+
+    def send(self, request: ReplanRequest) -> None:
+        self._connection.send(request)
+
+    def receive(self, timeout_s: float):
+        """(kind, payload) or None if nothing came within ``timeout_s``; ("exited", code) if the worker died."""
+        if self._connection.poll(timeout_s):
+            try:
+                return self._connection.recv()
+            except (EOFError, OSError):
+                pass
+        if not self.process.is_alive():
+            return ("exited", self.process.exitcode)
+        return None
+
+    def close(self) -> None:
+        try:
+            self._connection.send(None)
+        except (BrokenPipeError, OSError):
+            pass
+        self.process.join(timeout=2.0)
+        if self.process.is_alive():
+            self.process.terminate()

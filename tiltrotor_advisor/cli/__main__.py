@@ -1,0 +1,7 @@
+"""`python -m tiltrotor_advisor.cli`: the `tiltrotor` command."""
+
+import sys
+
+from . import main
+
+sys.exit(main())

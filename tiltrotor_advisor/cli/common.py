@@ -1,0 +1,63 @@
+"""What the commands share: exit codes, the error for bad input, the model options, output folders and
+writing a result as JSON with its figure."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from ..model.parameters import Parameters
+from ..output import to_json, write_atomically
+
+EXIT_NO_SOLUTION = 1
+EXIT_BAD_INPUT = 2
+
+
+class BadInput(ValueError):
+    """A command-line value the command cannot use; the message names it and its valid range."""
+
+
+def output_dir(text: str) -> Path:
+    path = Path(text)
+    if path.exists() and not path.is_dir():
+        raise BadInput(f"--out {text}: exists and is not a folder")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise BadInput(f"--out {text}: cannot create the folder ({error.strerror})") from None
+    if not os.access(path, os.W_OK):
+        raise BadInput(f"--out {text}: the folder is not writable")
+    return path
+
+
+def model_parameters(args) -> Parameters:
+    params = Parameters.from_yaml(Path(args.params)) if getattr(args, "params", None) else Parameters()
+    if getattr(args, "weight", None) is not None:
+        params = params.with_values(weight_lb=args.weight)
+    return params.with_assignments(getattr(args, "set", None) or [])
+
+
+def add_model_options(parser):
+    parser.add_argument("--weight", type=float, metavar="LB", help="gross weight (default 14,000 lb)")
+    parser.add_argument("--set", action="append", metavar="NAME=VALUE", default=[],
+                        help="any parameter of `tiltrotor params` (repeatable)")
+    parser.add_argument("--params", metavar="YAML", help="parameter file (name: value); --set applies on top")
+
+
+def procedure_from(args):
+    from ..takeoff.procedure import TakeoffProcedure
+    return TakeoffProcedure(liftoff_speed_kn=args.liftoff_speed, failure_height_ft=args.failure_height,
+                            climb_angle_deg=args.climb_angle, acceleration_g=args.acceleration).validate()
+
+
+def emit(result: dict, out: Path | None, stem: str, figure, summary, as_json: bool) -> None:
+    """DIR/<stem>.json and DIR/<stem>.png when there is a DIR; the JSON or the summary on stdout."""
+    if out is not None:
+        write_atomically(out / f"{stem}.json", to_json(result))
+        figure(result, out / f"{stem}.png")
+    if as_json:
+        print(to_json(result))
+    else:
+        print(summary(result))
+        if out is not None:
+            print(f"wrote {out / (stem + '.json')} and {out / (stem + '.png')}")

@@ -1,0 +1,76 @@
+"""`tiltrotor demo`."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+from ..model.parameters import Parameters
+from .common import BadInput, add_model_options, emit, model_parameters, output_dir
+
+NAME = "demo"
+HELP = ("the whole scenario: simulator, advisor and recorder nodes over ROS 2, an "
+        "engine failure, the advisory timeline and the bag")
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--failure-height", type=_failure_height, default=10.0, metavar="FT|none",
+                        help="engine failure when the climb reaches this height (default 10 ft; none: no failure)")
+    parser.add_argument("--failure-distance", type=float, metavar="FT",
+                        help="instead: engine failure at this distance from brake release (the ground roll too)")
+    parser.add_argument("--runway-available", type=float, default=1000.0, metavar="FT")
+    parser.add_argument("--real-time-factor", type=float, default=1.0, metavar="F",
+                        help="simulated seconds per wall-clock second (default 1: real time)")
+    parser.add_argument("--bag-folder", default="bags", metavar="DIR", help="bags/<name>/ is written here")
+    add_model_options(parser)
+    parser.add_argument("--json", action="store_true")
+    parser.add_argument("--out", default="out/demo", metavar="DIR",
+                        help="node logs, demo.json and demo.png (default out/demo)")
+
+
+def main(args) -> int:
+    from ..recording.bag_analysis import BagError, analysis_figure, analyze, read_bag, summary_text
+    from ..launch import run_demo
+    params = model_parameters(args)
+    weight = params.weight_lb
+    assignments = [f"{name}={value!r}" for (name, value), (_, default) in zip(params, Parameters())
+                   if value != default and name != "weight_lb"]
+    if not (math.isfinite(args.runway_available) and args.runway_available > 0):
+        raise BadInput(f"--runway-available {args.runway_available:g} ft: must be a length above 0 ft")
+    if args.failure_distance is not None and not (math.isfinite(args.failure_distance) and
+                                                  0.0 <= args.failure_distance <= 5000.0):
+        raise BadInput(f"--failure-distance {args.failure_distance:g} ft is outside its valid range 0 to 5000 ft")
+    if not (math.isfinite(args.real_time_factor) and 0.01 <= args.real_time_factor <= 100.0):
+        raise BadInput(f"--real-time-factor {args.real_time_factor:g} is outside its valid range 0.01 to 100")
+    out = output_dir(args.out)
+    bags = output_dir(args.bag_folder)
+    try:
+        run = run_demo(args.failure_height, weight, args.runway_available, bags, log_folder=out / "logs",
+                       model_parameters=assignments, failure_distance_ft=args.failure_distance,
+                       real_time_factor=args.real_time_factor,
+                       progress=lambda line: print(line, file=sys.stderr, flush=True))
+    except RuntimeError as error:
+        print(f"tiltrotor demo: {error}", file=sys.stderr)
+        return 1
+    try:
+        recording = read_bag(run["bag"])
+    except BagError as error:
+        print(f"tiltrotor demo: the recorded bag does not read back: {error}", file=sys.stderr)
+        return 1
+    result = {"run": run, **analyze(recording, model_parameters(args))}
+    emit(result, out, "demo", lambda r, path: analysis_figure(recording, r, path),
+          lambda r: summary_text(r) + f"\nbag: {run['bag']}", args.json)
+    return 0
+
+
+def _failure_height(text: str) -> float | None:
+    if text.lower() == "none":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is neither a height in ft nor 'none'") from None
+    if not (math.isfinite(value) and 0.0 <= value <= 100.0):
+        raise argparse.ArgumentTypeError(f"failure height {text} ft is outside its valid range 0 to 100 ft")
+    return value

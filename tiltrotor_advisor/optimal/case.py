@@ -1,0 +1,137 @@
+"""One case from inputs to a reported answer: takeoff procedure, optimisation, check, report."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, fields, replace
+from functools import lru_cache
+
+from ..model.dynamics import STATE_NAMES
+from .optimizer import optimizer
+from .transcription import AUGMENTED
+from ..model.parameters import Parameters
+from ..takeoff.procedure import InitialCondition, TakeoffProcedure, initial_condition
+
+
+CONTINUATION_STEPS = (0.5, 1.0)
+DEFAULT_NODES = 21
+
+
+def blend(start, target, fraction: float):
+    """A dataclass whose numeric fields lie ``fraction`` of the way from ``start`` to ``target``."""
+    values = {}
+    for name in (f.name for f in fields(target)):
+        a, b = getattr(start, name), getattr(target, name)
+        values[name] = a + (b - a) * fraction
+    return replace(target, **values)
+
+
+@lru_cache(maxsize=None)
+def _reference(problem: str, governor: str, nodes: int, transcription: str):
+    """The nominal case solved from the profile guess: the neighbour every other case can start from."""
+    procedure, params = TakeoffProcedure(), Parameters()
+    opt = optimizer(problem, transcription, nodes - 1)
+    solution, warm = opt.solve(initial_condition(procedure, params), params, governor, 1.0, check=False)
+    return solution.status, warm
+
+
+def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scale, nodes, transcription, initial,
+                      check):
+    """Starts: the profile guess (on other than the default mesh: the default mesh's solution interpolated,
+    the profile guess only if that fails) and a continuation from the nominal case; the shorter optimum wins,
+    and with ``check`` it alone is re-flown (resimulation.py).
+
+    The RTO has several local optima (a flare that bleeds the speed, or a
+    dive that lands fast and brakes long); starting from the profile alone
+    can end in the worse one.
+    """
+    attempts = []
+    if nodes != DEFAULT_NODES:  # the same case on the default mesh, interpolated onto this one
+        coarse = optimizer(problem, transcription, DEFAULT_NODES - 1)
+        coarse_solution, coarse_warm = coarse.solve(initial, params, governor, rate_limit_scale, check=False)
+        if coarse_solution.status == "optimal":
+            initial_bar = coarse.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"]
+            guess = opt.guess_from(coarse, coarse_warm["x"], initial_bar[:AUGMENTED])
+            fine, fine_warm = opt.solve(initial, params, governor, rate_limit_scale, guess=guess, check=False)
+            attempts.append((f"the {DEFAULT_NODES}-node solution interpolated", fine, fine_warm))
+    if not attempts or attempts[0][1].status != "optimal":  # the profile guess, unless the mesh start worked
+        solution, warm = opt.solve(initial, params, governor, rate_limit_scale, check=False)
+        attempts.append(("profile guess", solution, warm))
+    is_nominal = procedure == TakeoffProcedure() and params == Parameters() and rate_limit_scale == 1.0
+    status, reference_warm = ("nominal", None) if is_nominal else _reference(problem, governor, nodes,
+                                                                             transcription)
+    if status == "optimal":
+        warm_step, nominal_procedure, nominal_params = reference_warm, TakeoffProcedure(), Parameters()
+        for fraction in CONTINUATION_STEPS:
+            step_procedure = blend(nominal_procedure, procedure, fraction)
+            step_params = blend(nominal_params, params, fraction)
+            step_scale = 1.0 + (rate_limit_scale - 1.0) * fraction
+            step_initial = initial if fraction == 1.0 else initial_condition(step_procedure, step_params)
+            step, warm_step = opt.solve(step_initial, step_params, governor, step_scale, warm=warm_step,
+                                        check=False)
+            if step.status != "optimal":
+                break
+        if step.status == "optimal":
+            attempts.append(("continuation from the nominal case", step, warm_step))
+    optimal = [a for a in attempts if a[1].status == "optimal"]
+    chosen = min(optimal, key=lambda a: a[1].runway_ft) if optimal else attempts[0]
+    if check:
+        parameters = opt.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"]
+        opt.check(chosen[1], chosen[2]["x"], parameters)
+    return chosen, attempts
+
+
+def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, governor: str = "off",
+               rate_limit_scale: float = 1.0, nodes: int = 21, transcription: str = "radau", warm=None,
+               initial: InitialCondition | None = None, with_warm: bool = False, check: bool = True,
+               starts: str = "all", max_iterations: int | None = None):
+    """Solve one CTO or RTO case and return the report (a JSON-ready dict); optionally the warm start too.
+
+    With ``warm`` (a neighbouring solution) only that start is used, as sweeps
+    and on-line re-planning do; without it, two starts (see _solve_multistart),
+    or with ``starts="profile"`` the profile guess alone.  ``check`` re-flies the
+    answer (resimulation.py).  ``max_iterations`` caps IPOPT (warm or profile start only): a solve that
+    reaches it is reported ``failed``.
+    """
+    initial = initial or initial_condition(procedure, params)
+    opt = optimizer(problem, transcription, nodes - 1)
+    started = time.perf_counter()
+    if warm is not None or starts == "profile":
+        solution, warm_next = opt.solve(initial, params, governor, rate_limit_scale, warm=warm, check=check,
+                                        max_iterations=max_iterations)
+        start = "warm start" if warm is not None else "profile guess"
+        attempts = [(start, solution, warm_next)]
+    else:
+        (start, solution, warm_next), attempts = _solve_multistart(opt, problem, procedure, params, governor,
+                                                                   rate_limit_scale, nodes, transcription,
+                                                                   initial, check)
+    optimal = solution.status == "optimal"
+    report = {
+        "case": problem,
+        "status": solution.status,
+        "solver_status": solution.solver_status,
+        "runway_ft": solution.runway_ft if optimal else None,
+        "final_time_s": solution.final_time_s if optimal else None,
+        "solve_time_s": solution.solve_time_s,
+        "total_time_s": time.perf_counter() - started,
+        "build_time_s": opt.build_time_s,
+        "iterations": solution.iterations,
+        "start": start,
+        "starts": [{"start": name, "status": s.status, "runway_ft": s.runway_ft if s.status == "optimal" else None,
+                    "iterations": s.iterations} for name, s, _ in attempts],
+        "inputs": {"weight_lb": params.weight_lb, "governor": governor, "rate_limit_scale": rate_limit_scale,
+                   "transcription": transcription, "nodes": nodes, **asdict(procedure),
+                   "pilot_delay_s": params.pilot_delay_s,
+                   "parameters": {name: value for name, value in params}},
+        "initial_state": {**dict(zip(STATE_NAMES, initial.state)), "thrust_lb": initial.control[0],
+                          "stick_in": initial.control[1], "nacelle_deg": math.degrees(initial.control[2]),
+                          "time_since_failure_s": initial.time_since_failure_s},
+        "failure_point": asdict(initial.failure),
+        "terminal": solution.terminal,
+        "max_resimulation_error_ft": solution.max_resimulation_error_ft,
+        "resimulation": solution.resimulation,
+        "trajectory": solution.trajectory,
+        "unconverged_runway_ft": None if optimal else solution.runway_ft,
+    }
+    return (report, warm_next) if with_warm else report

@@ -1,0 +1,301 @@
+"""The takeoff decision point (TDP): CTO and RTO runway against the failure point, and the decision.
+
+Failure points run along the whole nominal takeoff (MODEL.md section 6):
+
+* on the ground roll, at speeds below V_L.  RTO: the pilot delay at the
+  procedure's acceleration (an upper bound: the power decays during it), then
+  braking at a_b = 0.2 g to a stop, as eq. (42) brakes after touchdown:
+  x_f + V t_d + a t_d^2 / 2 + (V + a t_d)^2 / (2 a_b).  CTO: the aircraft
+  lifts off at once, at the failure speed instead of V_L, and the optimal
+  CTO starts there (the failure at lift-off, h_0 = 0); where that lift-off
+  trim or that CTO has no solution the continued takeoff is not possible.
+* in the climb, at heights h_0 from 0 (lift-off) up: the optimal CTO and
+  RTO of the paper.
+
+The decision: reject a failure at or before the TDP, continue after it.
+For a TDP at point k the field length required is the longest of every RTO
+up to k and every CTO after it, over failures up to the 35 ft screen
+height; the TDP minimises it.  The balanced field
+length is where the CTO and RTO curves cross.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..model.units import GRAVITY_FT_S2, KNOT_TO_FT_S
+from ..model.parameters import Parameters
+from ..takeoff.procedure import TakeoffProcedure, failure_point, initial_condition
+from ..model.trim import TrimError
+
+BRAKING_G = 0.2  # a_b of eq. (42)
+SCREEN_HEIGHT_FT = 35.0  # the end of the takeoff, as eq. (35)
+TIE_FT = 0.5  # field lengths this close count as equal when choosing the TDP
+GROUND_CTO_MAX_ITERATIONS = 300  # feasible ground CTOs take 11-25 warm iterations, infeasibility verdicts 140-500
+DEFAULT_GROUND_SPEEDS_KN = (20.0, 24.0, 28.0, 31.0, 34.0, 36.0, 38.0, 39.0)
+DEFAULT_HEIGHTS_FT = tuple(np.arange(0.0, 40.1, 2.5))
+
+
+@dataclass
+class FailureCase:
+    phase: str  # "ground" or "climb"
+    procedure: TakeoffProcedure
+    distance_ft: float
+    height_ft: float
+    speed_kn: float
+
+
+def failure_cases(procedure: TakeoffProcedure, ground_speeds_kn=DEFAULT_GROUND_SPEEDS_KN,
+                  heights_ft=DEFAULT_HEIGHTS_FT) -> list[FailureCase]:
+    """The failure points in order along the takeoff (ground roll, then the climb)."""
+    a = procedure.acceleration_g * GRAVITY_FT_S2
+    cases = []
+    for speed in sorted(s for s in ground_speeds_kn if s < procedure.liftoff_speed_kn):
+        v = speed * KNOT_TO_FT_S
+        cases.append(FailureCase("ground", replace(procedure, liftoff_speed_kn=speed, failure_height_ft=0.0),
+                                 v * v / (2 * a), 0.0, speed))
+    for height in sorted(heights_ft):
+        at = replace(procedure, failure_height_ft=float(height))
+        distance, speed, _, _ = failure_point(at)
+        cases.append(FailureCase("climb", at, distance, float(height), speed / KNOT_TO_FT_S))
+    return cases
+
+
+def ground_rto_runway_ft(case: FailureCase, procedure: TakeoffProcedure, params: Parameters) -> float:
+    a = procedure.acceleration_g * GRAVITY_FT_S2
+    v, t_d = case.speed_kn * KNOT_TO_FT_S, params.pilot_delay_s
+    v_end = v + a * t_d
+    return case.distance_ft + v * t_d + 0.5 * a * t_d ** 2 + v_end ** 2 / (2 * BRAKING_G * GRAVITY_FT_S2)
+
+
+def _solve(problem, case, params, governor, warm, check, keep=False, max_iterations=None):
+    """(summary, warm start for the next point): from the neighbour's solution; if that fails, from the profile
+    guess; the first point of a chain with both starts of solve.py.  ``keep``: the summary also holds the
+    trajectory and the warm start (for the advisor, which flies and re-plans from them)."""
+    from .case import solve_case
+    try:
+        initial = initial_condition(case.procedure, params)
+    except TrimError as error:
+        return {"status": "infeasible", "runway_ft": None, "iterations": 0, "reason": str(error)}, warm
+    if warm is not None:
+        report, warm_next = solve_case(problem, case.procedure, params, governor, warm=warm, initial=initial,
+                                       with_warm=True, check=check, max_iterations=max_iterations)
+        if report["status"] == "optimal":
+            return _summary(report, keep and warm_next), warm_next
+        if report["status"] == "infeasible":  # IPOPT's local certificate, from a feasible neighbour's solution
+            return _summary(report, keep and warm_next), warm
+    report, warm_next = solve_case(problem, case.procedure, params, governor, initial=initial, with_warm=True,
+                                   check=check, starts="all" if warm is None else "profile",
+                                   max_iterations=max_iterations if warm is not None else None)
+    summary = _summary(report, keep and warm_next)
+    if max_iterations is not None and report["status"] == "failed":
+        summary["reason"] = (f"no solution within {max_iterations} IPOPT iterations from either start "
+                             f"({report['solver_status']}): treated as not possible")
+    return summary, (warm_next if report["status"] == "optimal" else warm)
+
+
+def _summary(report: dict, warm=None) -> dict:
+    summary = {"status": report["status"], "runway_ft": report["runway_ft"], "iterations": report["iterations"],
+               "max_resimulation_error_ft": report["max_resimulation_error_ft"]}
+    if warm:
+        summary.update(trajectory=report["trajectory"], warm=warm, final_time_s=report["final_time_s"],
+                       failure_point=report["failure_point"], solver_status=report["solver_status"])
+    return summary
+
+
+def _climb_chain(problem: str, cases: list[FailureCase], indices: list[int], params: Parameters, governor: str,
+                 check: bool, keep: bool, start: dict | None) -> tuple[dict, dict | None, dict | None]:
+    """One problem at the climb points from lift-off upwards, each from its neighbour's solution; the first
+    from ``start`` (the first point of an earlier analysis, a neighbour in weight or ambient), if given.
+
+    Returns {index: result}, the warm start of the first point (the ground CTO chain starts there) and the
+    start for a later analysis (that warm start if the first point solved, else ``start``).
+    """
+    warm, results, first = start, {}, None
+    for i in indices:
+        results[i], warm = _solve(problem, cases[i], params, governor, warm, check, keep)
+        if first is None:
+            first = warm
+            if results[i]["status"] == "optimal":
+                start = warm
+    return results, first, start
+
+
+def _cto_chains(cases, climb, ground, params, governor, check, keep, start) -> tuple[dict, dict | None]:
+    """The CTO up the climb, then down the ground roll from the CTO at lift-off.
+
+    On the ground the chain walks towards the speed where lifting off at once stops being possible; a
+    solve there may need IPOPT's restoration phase for thousands of iterations (and fail even so), so
+    each is capped at GROUND_CTO_MAX_ITERATIONS: a point not solved within it counts as not possible
+    (status ``failed``, the conservative side for the decision), as do the slower points after it.
+    """
+    results, warm, start = _climb_chain("cto", cases, climb, params, governor, check, keep, start)
+    impossible_below = None
+    for i in reversed(ground):  # from lift-off speed downwards
+        if impossible_below is not None:  # lifting off slower with less speed and the same power: no better
+            speed, status = impossible_below
+            results[i] = {"status": status, "runway_ft": None, "iterations": 0,
+                          "reason": f"not possible at {speed:g} kn already"}
+            continue
+        results[i], warm = _solve("cto", cases[i], params, governor, warm, check, keep,
+                                  max_iterations=GROUND_CTO_MAX_ITERATIONS)
+        if results[i]["status"] in ("infeasible", "failed"):
+            impossible_below = (cases[i].speed_kn, results[i]["status"])
+    return results, start
+
+
+def _rto_chain(cases, climb, params, governor, check, keep, start) -> tuple[dict, dict | None]:
+    results, _, start = _climb_chain("rto", cases, climb, params, governor, check, keep, start)
+    return results, start
+
+
+class DecisionAnalysis:
+    """Decision analyses one after another, each chain starting from the previous analysis' first point.
+
+    A neighbour in weight or ambient (a chart, a maximum-weight search) is a good start, so the chain
+    starts are kept here, explicitly, between the analyses of one ``DecisionAnalysis`` and nowhere else.
+    With ``jobs`` 2 the RTO chain runs in a second process while this one does the CTO chains (the same
+    solves, the same answers); that process lives as long as this object (``close``, or ``with``).
+    """
+
+    def __init__(self, jobs: int = 1):
+        if jobs not in (1, 2):
+            raise ValueError(f"jobs = {jobs!r}: the analysis has two independent chains, so 1 or 2")
+        self.jobs = jobs
+        self.chain_starts: dict = {}  # (problem, governor) -> warm start of the last analysis' first climb point
+        self._rto_process = None
+
+    def __enter__(self) -> "DecisionAnalysis":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self._rto_process is not None:
+            self._rto_process.shutdown()
+            self._rto_process = None
+
+    def curve(self, params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
+              cases: list[FailureCase] | None = None, check: bool = False, keep: bool = False) -> list[dict]:
+        """CTO and RTO for a failure at each point; each chain warm-started from its neighbour.
+
+        ``check`` re-flies every answer with CVODES (resimulation.py); off by default for speed.  ``keep``
+        keeps every solved trajectory and warm start in the entry's "cto"/"rto" dicts.
+        """
+        cases = cases or failure_cases(procedure)
+        climb = [i for i, c in enumerate(cases) if c.phase == "climb"]
+        ground = [i for i, c in enumerate(cases) if c.phase == "ground"]
+        rto_start, cto_start = (self.chain_starts.get((problem, governor)) for problem in ("rto", "cto"))
+        if self.jobs > 1:
+            if self._rto_process is None:
+                self._rto_process = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
+            rto_future = self._rto_process.submit(_rto_chain, cases, climb, params, governor, check, keep, rto_start)
+            cto, cto_start = _cto_chains(cases, climb, ground, params, governor, check, keep, cto_start)
+            rto, rto_start = rto_future.result()
+        else:
+            cto, cto_start = _cto_chains(cases, climb, ground, params, governor, check, keep, cto_start)
+            rto, rto_start = _rto_chain(cases, climb, params, governor, check, keep, rto_start)
+        self.chain_starts.update({("cto", governor): cto_start, ("rto", governor): rto_start})
+        return _entries(cases, procedure, params, cto, rto)
+
+    def decision(self, params: Parameters, runway_available_ft: float | None = None, governor: str = "off",
+                 procedure: TakeoffProcedure = TakeoffProcedure(), check: bool = False) -> dict:
+        started = time.perf_counter()
+        curve = self.curve(params, procedure, governor, check=check)
+        result = decide(curve, runway_available_ft)
+        solves = sum(1 for e in curve for p in ("cto", "rto") if e[p].get("iterations"))
+        return {**result, "weight_lb": params.weight_lb, "governor": governor, "curve": curve,
+                "solves": solves, "jobs": self.jobs, "wall_time_s": time.perf_counter() - started}
+
+
+def decision_curve(params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
+                   cases: list[FailureCase] | None = None, check: bool = False, keep: bool = False,
+                   jobs: int = 1) -> list[dict]:
+    """One analysis on its own (DecisionAnalysis.curve): nothing carried in from or out to any other."""
+    with DecisionAnalysis(jobs) as analysis:
+        return analysis.curve(params, procedure, governor, cases, check, keep)
+
+
+def _entries(cases, procedure, params, cto, rto) -> list[dict]:
+    ground = [i for i, c in enumerate(cases) if c.phase == "ground"]
+    for i in ground:
+        rto[i] = {"status": "optimal", "runway_ft": ground_rto_runway_ft(cases[i], procedure, params),
+                  "iterations": 0, "max_resimulation_error_ft": None, "model": "delay at a, then braking at 0.2 g"}
+    return [{"phase": c.phase, "failure_distance_ft": c.distance_ft, "height_ft": c.height_ft,
+             "speed_kn": c.speed_kn, "cto_runway_ft": cto[i]["runway_ft"], "rto_runway_ft": rto[i]["runway_ft"],
+             "cto_status": cto[i]["status"], "rto_status": rto[i]["status"], "cto": cto[i], "rto": rto[i]}
+            for i, c in enumerate(cases)]
+
+
+def _needed(entry: dict, problem: str) -> float:
+    value = entry[f"{problem}_runway_ft"]
+    return value if entry[f"{problem}_status"] == "optimal" and value is not None else math.inf
+
+
+def decide(curve: list[dict], runway_available_ft: float | None = None) -> dict:
+    """TDP, field length required, balanced field length and, for a runway available, the verdict.
+
+    Failures up to the 35 ft screen height count, the one at 35 ft included (the CTO runway grows
+    towards it, so leaving it out would make the answer depend on the spacing of the points); above
+    it the takeoff is complete (those points stay in the curve for information).
+    """
+    curve = [e for e in curve if e["height_ft"] <= SCREEN_HEIGHT_FT]
+    n = len(curve)
+    rto = np.array([_needed(e, "rto") for e in curve])
+    cto = np.array([_needed(e, "cto") for e in curve])
+    required = []
+    for k in range(-1, n):  # k = -1: continue after any failure; k = n - 1: reject any
+        reject = float(rto[:k + 1].max()) if k >= 0 else 0.0
+        go = float(cto[k + 1:].max()) if k < n - 1 else 0.0
+        required.append(max(reject, go))
+    best = min(required)
+    tdp = None
+    if math.isfinite(best):
+        # every TDP within TIE_FT of the least field length does as well: take the most balanced of them
+        window = [k for k, r in zip(range(-1, n), required) if r <= best + TIE_FT and k >= 0]
+        if window:
+            best_k = min(window, key=lambda k: abs(cto[min(k + 1, n - 1)] - rto[k])
+                         if np.isfinite(cto[min(k + 1, n - 1)] - rto[k]) else math.inf)
+            point = curve[best_k]
+            tdp = {"distance_ft": point["failure_distance_ft"], "height_ft": point["height_ft"],
+                   "speed_kn": point["speed_kn"], "phase": point["phase"],
+                   "rule": "reject a failure at or before this point, continue after it",
+                   "window": {"from_distance_ft": curve[window[0]]["failure_distance_ft"],
+                              "to_distance_ft": curve[window[-1]]["failure_distance_ft"]}}
+        else:
+            point = curve[0]
+            tdp = {"distance_ft": point["failure_distance_ft"], "height_ft": point["height_ft"],
+                   "speed_kn": point["speed_kn"], "phase": point["phase"],
+                   "rule": "continue after a failure anywhere from the first point on"}
+    balanced = None
+    with np.errstate(invalid="ignore"):  # inf - inf: neither possible there
+        difference = cto - rto
+    for j in range(n - 1):
+        a, b = difference[j], difference[j + 1]
+        if np.isfinite(a) and np.isfinite(b) and a * b <= 0 and a != b:
+            s = a / (a - b)
+            balanced = float(cto[j] + s * (cto[j + 1] - cto[j]))
+            break
+    result = {"tdp": tdp, "field_length_required_ft": float(best) if math.isfinite(best) else None,
+              "balanced_field_length_ft": balanced, "runway_available_ft": runway_available_ft,
+              "allowed": None, "margin_ft": None}
+    if runway_available_ft is not None and result["field_length_required_ft"] is not None:
+        result["margin_ft"] = float(runway_available_ft - result["field_length_required_ft"])
+        result["allowed"] = bool(result["margin_ft"] >= 0.0)
+    elif runway_available_ft is not None:
+        result["allowed"] = False
+    return result
+
+
+def takeoff_decision(params: Parameters, runway_available_ft: float | None = None, governor: str = "off",
+                     procedure: TakeoffProcedure = TakeoffProcedure(), check: bool = False, jobs: int = 1) -> dict:
+    """One analysis on its own (DecisionAnalysis.decision)."""
+    with DecisionAnalysis(jobs) as analysis:
+        return analysis.decision(params, runway_available_ft, governor, procedure, check)
