@@ -24,7 +24,8 @@ import json, time
 started = time.perf_counter()
 from tiltrotor_advisor.optimal.optimizer import optimizer
 from tiltrotor_advisor.model.parameters import Parameters
-from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
+from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
 imported = time.perf_counter()
 p = Parameters(); ic = initial_condition(TakeoffProcedure(), p)
 ready = time.perf_counter()
@@ -72,7 +73,8 @@ def warm(kind: str, transcription: str, repeats: int = 5) -> dict:
     """Re-solves from the nominal primal-dual solution: neighbours of a sweep and an on-line re-plan."""
     from tiltrotor_advisor.optimal.optimizer import optimizer
     from tiltrotor_advisor.model.parameters import Parameters
-    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
+    from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
     p = Parameters()
     opt = optimizer(kind, transcription, 20)
     nominal, start = opt.solve(initial_condition(TakeoffProcedure(), p), p, check=False)
@@ -95,7 +97,8 @@ def slsqp_baseline(kind: str) -> dict:
 
     from tiltrotor_advisor.optimal.optimizer import optimizer
     from tiltrotor_advisor.model.parameters import Parameters
-    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
+    from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
     p = Parameters()
     opt = optimizer(kind, "paper", 20)
     ic = initial_condition(TakeoffProcedure(), p)

@@ -17,7 +17,8 @@ import casadi as ca
 
 from tiltrotor_advisor.optimal.optimizer import optimizer
 from tiltrotor_advisor.model.parameters import Parameters
-from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
+from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
 
 
 def _value(text: str):

@@ -79,7 +79,8 @@ OPTIMAL_CASES = {  # STUDIES.md's four cases with the paper's numbers
 
 
 def equations_of_motion() -> dict:
-    from tiltrotor_advisor.model.dynamics import CONTROL_NAMES, OUTPUT_NAMES, STATE_NAMES, model
+    from tiltrotor_advisor.model.dynamics import OUTPUT_NAMES, model
+    from tiltrotor_advisor.model.states import CONTROL_NAMES, STATE_NAMES
     from tiltrotor_advisor.model.parameters import Parameters
     xv15, params = model(), Parameters()
     answers = {}
@@ -131,9 +132,10 @@ def power_curve() -> dict:
 
 
 def procedure() -> dict:
-    from tiltrotor_advisor.model.dynamics import STATE_NAMES
+    from tiltrotor_advisor.model.states import STATE_NAMES
     from tiltrotor_advisor.model.parameters import Parameters
-    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, failure_point, initial_condition
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, failure_point
+    from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
     answers = {}
     for height in (0.0, 10.0, 35.0):
         distance, speed, time_s, ground_run = failure_point(TakeoffProcedure(failure_height_ft=height))
@@ -156,14 +158,14 @@ def optimal() -> dict:
         for problem in ("cto", "rto"):
             result = solve_case(problem, TakeoffProcedure(), Parameters().with_values(**values), governor=governor,
                                 check=False)
-            trajectory = result["trajectory"]
+            rotor_speed = result.trajectory["rotor_speed_rad_s"]
             answers[f"{label}_{problem}"] = {
-                "status": result["status"], "runway_ft": result["runway_ft"], "final_time_s": result["final_time_s"],
-                "lowest_rotor_speed_rad_s": min(trajectory["omega_rad_s"]),
-                "highest_rotor_speed_rad_s": max(trajectory["omega_rad_s"]),
-                "final_height_ft": result["terminal"]["height_ft"],
-                "final_pitch_deg": result["terminal"]["pitch_deg"],
-                "final_nacelle_deg": result["terminal"]["nacelle_deg"]}
+                "status": result.status, "runway_ft": result.runway_ft, "final_time_s": result.final_time_s,
+                "lowest_rotor_speed_rad_s": float(rotor_speed.min()),
+                "highest_rotor_speed_rad_s": float(rotor_speed.max()),
+                "final_height_ft": result.terminal["height_ft"],
+                "final_pitch_deg": result.terminal["pitch_deg"],
+                "final_nacelle_deg": result.terminal["nacelle_deg"]}
     return answers
 
 

@@ -12,13 +12,13 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory  # noqa: E402
 
 from tiltrotor_advisor.nodes.harness import Collector, private_environment, start_node, stop_process  # noqa: E402
-from tiltrotor_advisor.nodes.advisor import LATCHED, STREAM  # noqa: E402
+from tiltrotor_advisor.nodes.qos import LATCHED, STREAM  # noqa: E402
 import spec  # noqa: E402
 from spec import KNOT_FT_S  # noqa: E402
 from tiltrotor_advisor.model.parameters import Parameters  # noqa: E402
 from tiltrotor_advisor.advisory.planner_process import warm_up_request  # noqa: E402
 from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure  # noqa: E402
-from tiltrotor_advisor.advisory.plan import CONTINUE  # noqa: E402
+from tiltrotor_advisor.takeoff.rules import CONTINUE  # noqa: E402
 
 TOPICS = {"/tiltrotor/advisory": (Advisory, STREAM), "/tiltrotor/reference/cto": (ReferenceTrajectory, LATCHED),
           "/tiltrotor/reference/rto": (ReferenceTrajectory, LATCHED),

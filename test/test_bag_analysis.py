@@ -11,7 +11,9 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore, get_types_from_msg
 
-from tiltrotor_advisor.recording.bag_analysis import analysis_figure, analyze, read_bag, summary_text
+from tiltrotor_advisor.recording.analysis_figure import analysis_figure
+from tiltrotor_advisor.recording.bag_analysis import analyze, summary_text
+from tiltrotor_advisor.recording.bag_reader import read_bag
 import spec
 
 MSG_DIR = Path(__file__).resolve().parents[1] / "msg_defs" / "tiltrotor_msgs" / "msg"

@@ -32,12 +32,12 @@ from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory, Tra
 
 from tiltrotor_advisor.recording.bag_writer import (
     NO_MESSAGE_TIME_NS,
-    BagError,
     BagWriter,
     OfferedQos,
     find_message_definition,
     recover_bag,
 )
+from tiltrotor_advisor.recording.errors import BagError
 
 T0 = 1_700_000_000_000_000_000
 LATCHED = OfferedQos(depth=1, durability="transient_local")
@@ -331,7 +331,7 @@ def test_full_disk_stops_the_bag_and_keeps_the_finished_chunks(tmp_path):
 
     child = run_child(WRITER_CHILD + """
     import json
-    from tiltrotor_advisor.recording.bag_writer import BagWriteError
+    from tiltrotor_advisor.recording.errors import BagWriteError
     try:
         for i in range(100_000):
             bag.write("/chatter", serialize_message(String(data=f"message {i}" + "x" * 100)), 1_000 + i)

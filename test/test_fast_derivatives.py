@@ -14,7 +14,7 @@ from tiltrotor_advisor.model import compiled
 from tiltrotor_advisor.optimal.composite_nlp import CompositeNlp, Evaluation, Pointwise
 from tiltrotor_advisor.model.expansion import Expanded, Recording
 from tiltrotor_advisor.model.parameters import Parameters
-from tiltrotor_advisor.optimal.transcription import N_CONTROLS, takeoff_ode
+from tiltrotor_advisor.optimal.ode import N_CONTROLS, takeoff_ode
 
 RNG = np.random.default_rng(7)
 P = np.r_[0.5, 2100.0, Parameters().as_vector()]
@@ -207,7 +207,8 @@ def test_a_memoized_function_returns_its_values_and_reuses_only_recent_results(t
 
 def test_a_warm_solve_computes_the_first_pass_once_for_constraints_jacobian_and_hessian():
     from tiltrotor_advisor.optimal.optimizer import optimizer
-    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
+    from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
+    from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
     if not compiled.compiling_enabled():
         pytest.fail("this test needs the compiled model functions (gcc)")
     params = Parameters()

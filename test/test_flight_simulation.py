@@ -1,6 +1,6 @@
 """The closed-loop takeoff simulation (flight_simulation.py): procedure, delay, references, braking, inputs.
 
-The CTO and RTO references are the nominal optimal solutions (solve.solve_case); with the compiled model
+The CTO and RTO references are the nominal optimal solutions (optimal.case.solve_case); with the compiled model
 cached that is about a second each, the first run on a machine compiles for a few tens of seconds.
 """
 
@@ -14,11 +14,15 @@ import pytest
 import spec
 from spec import BRAKING_G, GRAVITY_FT_S2, KNOT_FT_S as KNOT_TO_FT_S
 from tiltrotor_advisor.optimal.decision import failure_cases, ground_rto_runway_ft
-from tiltrotor_advisor.simulation.takeoff_simulation import FailureTrigger, TakeoffSimulation, reference_from_report
+from tiltrotor_advisor.model.trajectory import REQUIRED, Trajectory
+from tiltrotor_advisor.simulation.nominal import FailureTrigger
+from tiltrotor_advisor.simulation.reference import FlightReference
+from tiltrotor_advisor.simulation.takeoff_simulation import TakeoffSimulation
 from tiltrotor_advisor.model.parameters import ParameterError, Parameters
 from tiltrotor_advisor.optimal.case import solve_case
-from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, failure_point, initial_condition
-from tiltrotor_advisor.advisory.plan import braking_trajectory
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, failure_point
+from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
+from tiltrotor_advisor.takeoff.procedure import GroundRejection
 
 DT = 0.02  # the node's 50 Hz
 
@@ -38,8 +42,8 @@ def _run(sim, report=None, limit_s=40.0):
         sim.step(DT)
         times.append(time.perf_counter() - started)
         if not handed_over and "failure" in sim.events:
-            sim.set_reference(reference_from_report(report, sim.events["failure"]["time_s"]
-                                                    + sim.params.pilot_delay_s))
+            start_s = sim.events["failure"]["time_s"] + sim.params.pilot_delay_s
+            sim.set_reference(FlightReference(report.problem, start_s, report.runway_ft, report.trajectory))
             handed_over = True
     return np.array(times)
 
@@ -103,10 +107,10 @@ def test_flying_the_optimal_cto_tracks_it_to_the_screen(references):
     s = sim.state
     assert s.done and s.phase == "climb_out" and "screen" in sim.events
     assert s.state[5] == pytest.approx(35.0) and sim.ground_contacts == 0
-    print(f"\nCTO tracking {sim.tracking}; runway {sim.runway_used_ft:.2f} ft, reference {report['runway_ft']:.2f} ft"
+    print(f"\nCTO tracking {sim.tracking}; runway {sim.runway_used_ft:.2f} ft, reference {report.runway_ft:.2f} ft"
           f"\nstep({DT}): mean {times.mean() * 1e3:.3f} ms, max {times.max() * 1e3:.3f} ms over {len(times)} steps")
     assert sim.tracking["max_height_error_ft"] < 0.5 and sim.tracking["max_distance_error_ft"] < 0.5
-    assert abs(sim.runway_used_ft - report["runway_ft"]) < 2.0
+    assert abs(sim.runway_used_ft - report.runway_ft) < 2.0
 
 
 def test_flying_the_optimal_rto_stops_where_it_planned(references):
@@ -115,12 +119,12 @@ def test_flying_the_optimal_rto_stops_where_it_planned(references):
     times = _run(sim, report)
     s = sim.state
     touchdown = sim.events["touchdown"]
-    print(f"\nRTO tracking {sim.tracking}; stop {sim.runway_used_ft:.2f} ft, reference {report['runway_ft']:.2f} ft; "
+    print(f"\nRTO tracking {sim.tracking}; stop {sim.runway_used_ft:.2f} ft, reference {report.runway_ft:.2f} ft; "
           f"touchdown sink {touchdown['sink_rate_ft_s']:.2f} ft/s"
           f"\nstep({DT}): mean {times.mean() * 1e3:.3f} ms, max {times.max() * 1e3:.3f} ms over {len(times)} steps")
     assert s.done and s.phase == "stopped" and _speed(s.state) < 1e-9 and s.state[5] == 0.0
     assert sim.tracking["max_height_error_ft"] < 0.5 and sim.tracking["max_distance_error_ft"] < 0.5
-    assert abs(sim.runway_used_ft - report["runway_ft"]) < 2.0
+    assert abs(sim.runway_used_ft - report.runway_ft) < 2.0
     braking = sim.runway_used_ft - touchdown["x_ft"]
     assert braking == pytest.approx(touchdown["ground_speed_ft_s"] ** 2 / (2 * BRAKING_G * GRAVITY_FT_S2))
 
@@ -130,7 +134,7 @@ def test_with_the_governor_on_the_governed_cto_is_flown_too():
     report = solve_case("cto", procedure, params, governor="on", check=False)
     sim = TakeoffSimulation(params, procedure, FailureTrigger(height_ft=10.0), governor="on")
     _run(sim, report)
-    assert sim.state.phase == "climb_out" and abs(sim.runway_used_ft - report["runway_ft"]) < 2.0
+    assert sim.state.phase == "climb_out" and abs(sim.runway_used_ft - report.runway_ft) < 2.0
     omega = sim.state.state[4] / spec.ROTOR_SPEED_RAD_S
     assert 0.997 < omega < 1.003 and sim.tracking["max_rotor_speed_error_rad_s"] < 0.05
 
@@ -150,11 +154,12 @@ def test_ground_roll_rejection_stops_where_decision_point_says(decision):
     assert bool(sim.notes) == (decision is None)  # no decision: rejected, and said so
     # the advisor's picture of the same braking run (what it publishes for a ground rejection)
     failure = sim.events["failure"]
-    braking = braking_trajectory(failure["x_ft"], failure["speed_kn"] * KNOT_TO_FT_S, params,
-                                 procedure.acceleration_g, params.pilot_delay_s)
-    assert braking["runway_ft"] == pytest.approx(sim.runway_used_ft)
-    sim.set_reference({"kind": "rto", "start_time_s": sim.events["delay_end"]["time_s"],
-                       "runway_required_ft": braking["runway_ft"], **braking})  # accepted; never flown in the air
+    rejection = GroundRejection(failure["x_ft"], failure["speed_kn"] * KNOT_TO_FT_S, procedure.acceleration_g,
+                                params.pilot_delay_s)
+    assert rejection.runway_ft == pytest.approx(sim.runway_used_ft)
+    assert rejection.trajectory(params)["distance_ft"][-1] == pytest.approx(sim.runway_used_ft)
+    sim.set_reference(FlightReference("rto", sim.events["delay_end"]["time_s"], rejection.runway_ft,
+                                      rejection.trajectory(params)))  # accepted; never flown in the air
 
 
 def test_ground_roll_continuation_lifts_off_at_the_failure_speed():
@@ -198,6 +203,9 @@ def test_bad_setup_is_rejected(make, fragment):
     assert fragment in str(error.value)
 
 
+LEVEL = Trajectory([0.0, 1.0], {name: [0.0, 0.0] for name in REQUIRED})  # a valid trajectory to misuse
+
+
 @pytest.fixture(scope="module")
 def simulation():
     return TakeoffSimulation(Parameters(), failure=FailureTrigger(height_ft=10.0))
@@ -207,16 +215,18 @@ def simulation():
     (lambda s: s.step(0.0), "step dt_s = 0.0 s is outside its valid range (0, 1] s"),
     (lambda s: s.step(float("nan")), "step dt_s = nan s"),
     (lambda s: s.set_decision("abort"), "decision = 'abort' is not valid: one of continue, reject"),
-    (lambda s: s.set_reference({"kind": "landing"}), "reference kind = 'landing' is not valid: one of cto, rto"),
-    (lambda s: s.set_reference({"kind": "cto", "start_time_s": 12.5, "runway_required_ft": 700.0}),
-     "reference lacks time_s, w_ft_s"),
-    (lambda s: s.set_reference({"kind": "cto", "start_time_s": None, "runway_required_ft": 700.0}),
+    (lambda s: s.set_reference({"kind": "cto"}), "reference must be a FlightReference, got dict"),
+    (lambda s: s.set_reference(FlightReference("landing", 12.5, 700.0, LEVEL)),
+     "reference problem = 'landing' is not valid: one of cto, rto"),
+    (lambda s: s.set_reference(FlightReference("cto", None, 700.0, LEVEL)),
      "reference start_time_s = None must be a finite number"),
-    (lambda s: s.set_reference({"kind": "rto", "start_time_s": 1.0, "runway_required_ft": 1.0,
-                                **{k: [0.0, 0.0] for k in ("time_s", "w_ft_s", "u_ft_s", "theta_deg", "q_deg_s",
-                                                           "omega_rad_s", "h_ft", "x_ft", "thrust_lb", "stick_in",
-                                                           "nacelle_deg")}}),
-     "reference time_s must start at 0 and increase strictly"),
+    (lambda s: s.set_reference(FlightReference("cto", 12.5, 700.0, {"time_s": [0.0, 1.0]})),
+     "reference trajectory must be a Trajectory, got dict"),
+    (lambda s: Trajectory([0.0, 1.0], {"w_ft_s": [0.0, 0.0]}), "trajectory lacks u_ft_s, pitch_deg"),
+    (lambda s: Trajectory([0.0, 0.0], {name: [0.0, 0.0] for name in REQUIRED}),
+     "trajectory time_s must start at 0 and increase strictly"),
+    (lambda s: Trajectory([0.0, 1.0], {**{name: [0.0, 0.0] for name in REQUIRED}, "height_ft": [0.0, math.nan]}),
+     "trajectory height_ft hold non-finite values"),
 ])
 def test_bad_calls_are_rejected(simulation, call, fragment):
     with pytest.raises(ParameterError) as error:

@@ -15,23 +15,23 @@ TOL = 1e-6
 
 @pytest.fixture(scope="module")
 def cto():
-    return solve_case("cto", TakeoffProcedure(), P, with_warm=True)
+    return solve_case("cto", TakeoffProcedure(), P)
 
 
 @pytest.fixture(scope="module")
 def rto():
-    return solve_case("rto", TakeoffProcedure(), P, with_warm=True)
+    return solve_case("rto", TakeoffProcedure(), P)
 
 
 def _path_constraints_hold(result, governor="off"):
     """(31)-(33) and the governor band of section 10 at every point, with the spec's numbers."""
-    tr = {k: np.array(v) for k, v in result["trajectory"].items()}
+    tr = result.trajectory
     low, high = spec.ROTOR_SPEED_RATIO[governor]
     pitch_low, pitch_high = spec.PITCH_RANGE_DEG
-    assert np.all((tr["theta_deg"] >= pitch_low - TOL) & (tr["theta_deg"] <= pitch_high + TOL))  # (31)
-    omega = tr["omega_rad_s"] / spec.ROTOR_SPEED_RAD_S
+    assert np.all((tr["pitch_deg"] >= pitch_low - TOL) & (tr["pitch_deg"] <= pitch_high + TOL))  # (31)
+    omega = tr["rotor_speed_rad_s"] / spec.ROTOR_SPEED_RAD_S
     assert np.all((omega >= low - TOL) & (omega <= high + TOL))
-    assert np.all(tr["h_ft"] >= -TOL)
+    assert np.all(tr["height_ft"] >= -TOL)
     ct_sigma = tr["thrust_coefficient"] / spec.SOLIDITY  # (32)
     ct_low, ct_high = spec.CT_OVER_SIGMA_RANGE
     assert np.all((ct_sigma >= ct_low - TOL) & (ct_sigma <= ct_high + TOL))
@@ -39,7 +39,7 @@ def _path_constraints_hold(result, governor="off"):
     nacelle_low, nacelle_high = spec.NACELLE_RANGE_DEG
     assert np.all((tr["nacelle_deg"] >= nacelle_low - TOL) & (tr["nacelle_deg"] <= nacelle_high + TOL))
     # (33): rates between points (the control states are linear inside each interval); tau = 0.01 Omega0 t
-    dt = np.diff(tr["time_s"])
+    dt = np.diff(tr.time_s)
     dtau = dt * spec.ROTOR_SPEED_RAD_S / 100
     assert np.all(np.abs(np.diff(tr["nacelle_deg"])) / dt <= spec.NACELLE_RATE_DEG_S + 1e-5)
     assert np.all(np.abs(np.diff(tr["stick_in"] / spec.STICK_MAX_IN)) / dtau <= spec.STICK_RATE_LIMIT + 1e-5)
@@ -47,9 +47,9 @@ def _path_constraints_hold(result, governor="off"):
 
 
 def test_nominal_cto_is_optimal_and_meets_every_constraint(cto):
-    result, _ = cto
-    assert result["status"] == "optimal"
-    end = result["terminal"]
+    result = cto
+    assert result.status == "optimal"
+    end = result.terminal
     # (35) binds: the least runway climbs to exactly the screen height (more height costs distance)
     assert spec.CTO_HEIGHT_FT - TOL <= end["height_ft"] <= spec.CTO_HEIGHT_FT + 1e-4
     assert end["climb_rate_fpm"] >= spec.CTO_CLIMB_RATE_FPM - 1e-4  # (36), not binding governor off
@@ -59,14 +59,14 @@ def test_nominal_cto_is_optimal_and_meets_every_constraint(cto):
     tr = _path_constraints_hold(result)
     # the thrust limit (32) binds: the continuation pulls the most the rotor can give
     assert tr["thrust_coefficient"].max() / spec.SOLIDITY == pytest.approx(spec.CT_OVER_SIGMA_RANGE[1], abs=1e-6)
-    assert 600 < result["runway_ft"] < 800
-    assert result["runway_ft"] == pytest.approx(result["trajectory"]["x_ft"][-1])
+    assert 600 < result.runway_ft < 800
+    assert result.runway_ft == pytest.approx(result.trajectory["distance_ft"][-1])
 
 
 def test_nominal_rto_is_optimal_and_meets_every_constraint(rto):
-    result, _ = rto
-    assert result["status"] == "optimal"
-    end = result["terminal"]
+    result = rto
+    assert result.status == "optimal"
+    end = result.terminal
     assert abs(end["height_ft"]) < TOL  # (43)
     assert 0.0 < end["touchdown_speed_ft_s"] <= spec.RTO_TOUCHDOWN_SPEED_FT_S + TOL  # (44)
     # (45) and the upper limit of (46) bind: the least runway lands as steeply and as nose-high as allowed
@@ -74,59 +74,58 @@ def test_nominal_rto_is_optimal_and_meets_every_constraint(rto):
     assert end["pitch_deg"] == pytest.approx(spec.RTO_PITCH_RANGE_DEG[1], abs=1e-5)
     assert end["nacelle_deg"] >= spec.RTO_NACELLE_MIN_DEG - TOL  # (47)
     tr = _path_constraints_hold(result)
-    assert tr["theta_deg"].max() == pytest.approx(spec.PITCH_RANGE_DEG[1], abs=1e-5)  # the flare reaches (31)
+    assert tr["pitch_deg"].max() == pytest.approx(spec.PITCH_RANGE_DEG[1], abs=1e-5)  # the flare reaches (31)
     braking = end["touchdown_speed_ft_s"] ** 2 / (2 * spec.BRAKING_G * spec.GRAVITY_FT_S2)  # (42)
     assert end["braking_distance_ft"] == pytest.approx(braking)
-    assert result["runway_ft"] == pytest.approx(end["touchdown_distance_ft"] + braking)
+    assert result.runway_ft == pytest.approx(end["touchdown_distance_ft"] + braking)
 
 
 def test_the_paper_findings_hold_for_the_nominal_case(cto, rto):
-    assert rto[0]["runway_ft"] > cto[0]["runway_ft"]  # RTO needs more runway than CTO
-    omega = np.array(rto[0]["trajectory"]["omega_rad_s"]) / spec.ROTOR_SPEED_RAD_S
+    assert rto.runway_ft > cto.runway_ft  # RTO needs more runway than CTO
+    omega = rto.trajectory["rotor_speed_rad_s"] / spec.ROTOR_SPEED_RAD_S
     low, high = spec.GOVERNOR_OFF_ROTOR_SPEED_RATIO  # the RTO touches both rotor-speed limits
     assert omega.max() == pytest.approx(high, abs=1e-6) and omega.min() == pytest.approx(low, abs=1e-6)
 
 
 def test_resimulation_of_the_optimal_controls_agrees(cto, rto):
-    for result, _ in (cto, rto):
-        assert result["max_resimulation_error_ft"] < 2.0  # measured: below 1e-3 ft
-        assert abs(result["resimulation"]["final_x_ft"] - result["trajectory"]["x_ft"][-1]) < 2.0
+    for result in (cto, rto):
+        assert result.max_resimulation_error_ft < 2.0  # measured: below 1e-3 ft
+        assert abs(result.resimulation["final_x_ft"] - result.trajectory["distance_ft"][-1]) < 2.0
 
 
 def test_warm_start_from_its_own_solution_takes_few_iterations(cto):
-    result, warm = cto
-    again = solve_case("cto", TakeoffProcedure(), P, warm=warm)
-    assert again["status"] == "optimal" and again["iterations"] <= 5
-    assert again["runway_ft"] == pytest.approx(result["runway_ft"], abs=1e-3)
+    again = solve_case("cto", TakeoffProcedure(), P, warm=cto.warm)
+    assert again.status == "optimal" and again.iterations <= 5
+    assert again.runway_ft == pytest.approx(cto.runway_ft, abs=1e-3)
 
 
 def test_parameters_change_without_rebuilding_the_solver(cto):
     before = optimizer("cto", "radau", 20)
-    heavier = solve_case("cto", TakeoffProcedure(), P.with_values(k_ind=1.2), warm=cto[1])
+    heavier = solve_case("cto", TakeoffProcedure(), P.with_values(k_ind=1.2), warm=cto.warm)
     assert optimizer("cto", "radau", 20) is before
-    assert heavier["status"] == "optimal" and heavier["runway_ft"] > cto[0]["runway_ft"]
+    assert heavier.status == "optimal" and heavier.runway_ft > cto.runway_ft
 
 
 def test_mesh_doubling_changes_the_runway_by_less_than_a_foot(cto, rto):
-    for kind, (result, _) in (("cto", cto), ("rto", rto)):
-        fine = solve_case(kind, TakeoffProcedure(), P, nodes=41, warm=None)
-        assert fine["status"] == "optimal"
-        assert abs(fine["runway_ft"] - result["runway_ft"]) < 1.0, kind
+    for problem, result in (("cto", cto), ("rto", rto)):
+        fine = solve_case(problem, TakeoffProcedure(), P, nodes=41, warm=None)
+        assert fine.status == "optimal"
+        assert abs(fine.runway_ft - result.runway_ft) < 1.0, problem
 
 
 def test_paper_transcription_converges_for_the_nominal_cto():
     result = solve_case("cto", TakeoffProcedure(), P, nodes=21, transcription="paper")
-    assert result["status"] == "optimal"
-    assert result["terminal"]["height_ft"] >= 35 - TOL
-    assert result["max_resimulation_error_ft"] < 2.0
+    assert result.status == "optimal"
+    assert result.terminal["height_ft"] == pytest.approx(spec.CTO_HEIGHT_FT, abs=1e-4)
+    assert result.max_resimulation_error_ft < 2.0
 
 
 def test_governor_on_holds_rotor_speed_in_its_band():
     result = solve_case("cto", TakeoffProcedure(), P, governor="on")
-    assert result["status"] == "optimal"
+    assert result.status == "optimal"
     tr = _path_constraints_hold(result, "on")
-    omega = tr["omega_rad_s"] / spec.ROTOR_SPEED_RAD_S  # the band's lower edge binds as the rotor slows
+    omega = tr["rotor_speed_rad_s"] / spec.ROTOR_SPEED_RAD_S  # the band's lower edge binds as the rotor slows
     assert omega.min() == pytest.approx(spec.GOVERNOR_ON_ROTOR_SPEED_RATIO[0], abs=1e-6)
     # with the governor on, (36) binds instead of (35) alone: the climb rate is exactly 100 ft/min
-    assert result["terminal"]["climb_rate_fpm"] == pytest.approx(spec.CTO_CLIMB_RATE_FPM, abs=1e-4)
-    assert result["terminal"]["height_ft"] == pytest.approx(spec.CTO_HEIGHT_FT, abs=1e-4)
+    assert result.terminal["climb_rate_fpm"] == pytest.approx(spec.CTO_CLIMB_RATE_FPM, abs=1e-4)
+    assert result.terminal["height_ft"] == pytest.approx(spec.CTO_HEIGHT_FT, abs=1e-4)

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from tiltrotor_advisor.model.parameters import ParameterError, Parameters
-from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, failure_point, initial_condition
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, failure_point
+from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
 
 
 def test_nominal_failure_point_matches_the_spec_numbers():

@@ -8,12 +8,14 @@ import pytest
 
 import spec
 from spec import KNOT_FT_S as KNOT_TO_FT_S
-from tiltrotor_advisor.optimal.decision import ground_rto_runway_ft, FailureCase
-from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.advisory.advice import advise, invalid_fields
+from tiltrotor_advisor.advisory.plan import compute_plan, plan_key
 from tiltrotor_advisor.advisory.planner_process import PlannerProcess, warm_up_request
-from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
-from tiltrotor_advisor.advisory.plan import (CONTINUE, REJECT, advise, braking_trajectory,
-                                                compute_plan, fallback, invalid_fields, plan_key, replan)
+from tiltrotor_advisor.advisory.replan import fallback, replan
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.optimal.decision import FailureCase, ground_rto_runway_ft
+from tiltrotor_advisor.takeoff.procedure import GroundRejection, TakeoffProcedure
+from tiltrotor_advisor.takeoff.rules import CONTINUE, CTO, REJECT, RTO
 
 
 @pytest.fixture(scope="module")
@@ -34,36 +36,53 @@ def test_plan_is_cached_on_disk_keyed_by_the_parameters(plan, plan_folder):
     assert plan_key(Parameters().with_values(weight_lb=14100.0), TakeoffProcedure(), "off") != plan.key
     assert plan_key(Parameters(), TakeoffProcedure(), "on") != plan.key
     assert plan_key(Parameters().with_assignments(["k_ind=1.2"]), TakeoffProcedure(), "off") != plan.key
-    pickle.dumps(plan.summary())  # crosses the process boundary
+    light = plan.without_warm_starts()  # what crosses the process boundary to the node
+    assert all(f.cto.warm is None and f.rto.warm is None for f in light.failures)
+    assert any(f.cto.warm is not None for f in plan.failures)
+    assert len(pickle.dumps(light)) < len(pickle.dumps(plan)) / 2  # measured: 352 kB against 832 kB
+
+
+def test_the_plan_key_covers_the_optimiser_and_the_decision_analysis(monkeypatch, tmp_path):
+    """A change to any module that shapes a plan (not only the model) is a new key: no stale plan is served."""
+    from tiltrotor_advisor.advisory import plan as plan_module
+    before = plan_key(Parameters(), TakeoffProcedure(), "off")
+    shaped = plan_module.source_files(plan_module.SHAPED_BY)
+    names = {path.name for path in shaped}
+    assert {"problems.py", "decision.py", "case.py", "dynamics.py", "plan.py", "procedure.py"} <= names
+    changed = [*shaped[:-1], tmp_path / "other.py"]
+    (tmp_path / "other.py").write_text("# another version of a module\n")
+    monkeypatch.setattr(plan_module, "source_files", lambda subpackages: changed)
+    monkeypatch.setattr(plan_module, "digest_of", lambda paths: "|".join(p.read_text()[:20] for p in paths))
+    assert plan_key(Parameters(), TakeoffProcedure(), "off") != before
 
 
 def test_advice_follows_the_tdp_rule(plan):
-    summary = plan.summary()
-    tdp = summary["decision"]["tdp"]
-    before = advise(summary, tdp["distance_ft"] - 1.0, 1000.0)
-    at = advise(summary, tdp["distance_ft"], 1000.0)
-    after = advise(summary, tdp["distance_ft"] + 1.0, 1000.0)
+    tdp = plan.tdp
+    before = advise(plan, tdp["distance_ft"] - 1.0, 1000.0)
+    at = advise(plan, tdp["distance_ft"], 1000.0)
+    after = advise(plan, tdp["distance_ft"] + 1.0, 1000.0)
     assert (before.action, at.action, after.action) == (REJECT, REJECT, CONTINUE)
     assert not at.past_tdp and after.past_tdp
     # at an analysed climb point the runway required is that point's
-    entry = next(e for e in summary["curve"] if e["phase"] == "climb" and e["height_ft"] == 10.0)
-    advice = advise(summary, entry["failure_distance_ft"], 1000.0)
-    assert advice.cto_runway_required_ft == pytest.approx(entry["cto_runway_ft"])
-    assert advice.rto_runway_required_ft == pytest.approx(entry["rto_runway_ft"])
-    assert advice.cto_margin_ft == pytest.approx(1000.0 - entry["cto_runway_ft"])
+    failure = next(f for f in plan.failures if f.phase == "climb" and f.height_ft == 10.0)
+    advice = advise(plan, failure.distance_ft, 1000.0)
+    assert advice.cto_runway_required_ft == pytest.approx(failure.cto.runway_ft)
+    assert advice.rto_runway_required_ft == pytest.approx(failure.rto.runway_ft)
+    assert advice.cto_margin_ft == pytest.approx(1000.0 - failure.cto.runway_ft)
     # between two points: between their values
-    a, b = summary["curve"][-3], summary["curve"][-2]
-    middle = advise(summary, 0.5 * (a["failure_distance_ft"] + b["failure_distance_ft"]), 1000.0)
-    low, high = sorted([a["rto_runway_ft"], b["rto_runway_ft"]])
+    a, b = plan.failures[-3], plan.failures[-2]
+    middle = advise(plan, 0.5 * (a.distance_ft + b.distance_ft), 1000.0)
+    low, high = sorted([a.rto.runway_ft, b.rto.runway_ft])
     assert low <= middle.rto_runway_required_ft <= high
 
 
 def test_cto_not_possible_is_nan_not_a_number_made_up(plan):
-    summary = plan.summary()
-    impossible = [e for e in summary["curve"] if e["cto_status"] != "optimal"]
+    impossible = [f for f in plan.failures if not f.cto.possible]
     assert impossible, "the nominal analysis has ground points where no CTO is possible"
-    advice = advise(summary, impossible[0]["failure_distance_ft"], 1000.0)
+    advice = advise(plan, impossible[0].distance_ft, 1000.0)
     assert math.isnan(advice.cto_runway_required_ft) and math.isnan(advice.cto_margin_ft)
+    reference = plan.reference(plan.failures.index(impossible[0]), CTO)
+    assert reference.runway_required_ft is None and reference.trajectory is None
 
 
 def test_invalid_fields_name_the_value_and_the_range():
@@ -83,12 +102,12 @@ def test_invalid_fields_name_the_value_and_the_range():
 def test_replan_from_the_failure_state_reproduces_the_analysis(plan):
     """A failure exactly at an analysed point: the re-plan, from the state before the delay, finds that runway."""
     params, procedure = Parameters(), TakeoffProcedure()
-    entry = next(e for e in plan.curve if e["phase"] == "climb" and e["height_ft"] == 10.0)
-    for action, kind in ((CONTINUE, "cto"), (REJECT, "rto")):
+    failure = next(f for f in plan.failures if f.phase == "climb" and f.height_ft == 10.0)
+    for action, problem in ((CONTINUE, CTO), (REJECT, RTO)):
         result = replan(plan, warm_up_request(procedure, params, action, 100))
-        assert result.kind == kind and result.status == "optimal"
-        assert result.runway_required_ft == pytest.approx(entry[f"{kind}_runway_ft"], abs=0.5)
-        assert result.start_time_s == pytest.approx(entry[kind]["failure_point"]["time_s"] + spec.PILOT_DELAY_S)
+        assert result.problem == problem and result.status == "optimal"
+        assert result.runway_required_ft == pytest.approx(failure.solution(problem).runway_ft, abs=0.5)
+        assert result.start_time_s == pytest.approx(failure.time_s + spec.PILOT_DELAY_S)
         assert result.iterations < 30  # warm from the neighbouring analysed solution
 
 
@@ -97,32 +116,37 @@ def test_replan_that_fails_says_so_and_fallback_is_labelled(plan):
     result = replan(plan, request)
     assert result.status == "failed" and result.trajectory is None and result.runway_required_ft is None
     backup = fallback(plan, request, "the re-plan failed")
-    assert backup.status == "optimal" and backup.trajectory and "fallback" in backup.detail
-    assert backup.runway_required_ft == plan.reference(plan.nearest(request.state[6]), "rto")["runway_required_ft"]
+    assert backup.status == "optimal" and len(backup.trajectory) > 20 and "fallback" in backup.detail
+    assert backup.runway_required_ft == plan.reference(plan.nearest(request.state[6]), RTO).runway_required_ft
 
 
 def test_ground_rejection_is_the_delay_and_braking_of_the_decision_analysis():
     params, procedure = Parameters(), TakeoffProcedure()
     speed_kn, distance = 30.0, 200.0
-    braking = braking_trajectory(distance, speed_kn * KNOT_TO_FT_S, params, procedure.acceleration_g,
-                                 params.pilot_delay_s)
+    rejection = GroundRejection(distance, speed_kn * KNOT_TO_FT_S, procedure.acceleration_g, params.pilot_delay_s)
+    braking = rejection.trajectory(params)
     case = FailureCase("ground", procedure, distance, 0.0, speed_kn)
-    assert braking["runway_ft"] == pytest.approx(ground_rto_runway_ft(case, procedure, params))
-    assert braking["x_ft"][-1] == pytest.approx(braking["runway_ft"]) and braking["u_ft_s"][-1] == pytest.approx(0.0)
-    assert np.all(np.diff(braking["x_ft"]) >= 0)
+    assert rejection.runway_ft == pytest.approx(ground_rto_runway_ft(case, procedure, params))
+    assert braking["distance_ft"][-1] == pytest.approx(rejection.runway_ft)
+    assert braking["u_ft_s"][-1] == pytest.approx(0.0, abs=1e-9) and np.all(np.diff(braking["distance_ft"]) >= 0)
+    # the delay at the takeoff acceleration then braking at a_b, from the spec's numbers
+    v, a, t_d = speed_kn * KNOT_TO_FT_S, spec.ACCELERATION_G * spec.GRAVITY_FT_S2, spec.PILOT_DELAY_S
+    v_end = v + a * t_d
+    expected = distance + v * t_d + a * t_d ** 2 / 2 + v_end ** 2 / (2 * spec.BRAKING_G * spec.GRAVITY_FT_S2)
+    assert rejection.runway_ft == pytest.approx(expected, rel=1e-12)
 
 
 def test_planner_process_answers_a_replan():
     planner = PlannerProcess(Parameters())
     try:
-        kind, summary = planner.receive(300.0)
-        assert kind == "plan", summary
+        kind, plan = planner.receive(300.0)
+        assert kind == "plan", plan
+        assert all(f.cto.warm is None for f in plan.failures)  # the node needs no warm start
         planner.send(warm_up_request(TakeoffProcedure(failure_height_ft=10.0), Parameters(), CONTINUE, 100))
         kind, result = planner.receive(60.0)
-        assert kind == "replanned" and result["status"] == "optimal" and result["kind"] == "cto"
-        assert result["runway_required_ft"] == pytest.approx(
-            next(e for e in summary["curve"] if e["height_ft"] == 10.0 and e["phase"] == "climb")["cto_runway_ft"],
-            abs=0.5)
+        assert kind == "replanned" and result.status == "optimal" and result.problem == CTO
+        failure = next(f for f in plan.failures if f.height_ft == 10.0 and f.phase == "climb")
+        assert result.runway_required_ft == pytest.approx(failure.cto.runway_ft, abs=0.5)
     finally:
         planner.close()
     assert not planner.process.is_alive()

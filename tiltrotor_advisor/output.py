@@ -30,11 +30,33 @@ def finite_or_null(data):
     return data
 
 
-def write_atomically(path: Path, text: str) -> Path:
-    """Write beside the target and rename, so an interrupted write never spoils an older file."""
+def write_atomically(path: Path, text: str, durable: bool = False) -> Path:
+    """Write beside the target and rename, so that a reader (or an interruption) sees the old file or the new,
+    never a mix; with ``durable`` the file and its folder are also synced to disk first."""
+    path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.")
-    with os.fdopen(handle, "w") as stream:
-        stream.write(text)
-    os.replace(temporary, path)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.fchmod(handle, 0o644)  # mkstemp's 0600 would hide the result from other users
+        with os.fdopen(handle, "w") as stream:
+            stream.write(text)
+            if durable:
+                stream.flush()
+                os.fsync(stream.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    if durable:
+        fsync_directory(path.parent)
     return path
+
+
+def fsync_directory(path) -> None:
+    fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+

@@ -21,10 +21,12 @@ import time
 import casadi as ca
 import numpy as np
 
-from tiltrotor_advisor.optimal.optimizer import FINAL_TIME_RANGE_S, PROBLEMS, RADIUS_FT, EndPoint, optimizer
+from tiltrotor_advisor.optimal.optimizer import FINAL_TIME_RANGE_S, optimizer
+from tiltrotor_advisor.optimal.problems import RADIUS_FT, STATEMENTS, EndPoint
 from tiltrotor_advisor.model.parameters import Parameters
-from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
-from tiltrotor_advisor.optimal.transcription import N_CONTROLS, N_STATES, SCALE, SECONDS_PER_TAU, TakeoffOde, takeoff_ode
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
+from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
+from tiltrotor_advisor.optimal.ode import N_CONTROLS, N_STATES, SCALE, SECONDS_PER_TAU, TakeoffOde, takeoff_ode
 
 INTERVALS, DEGREE = 20, 3
 NX, NU = N_STATES + N_CONTROLS + 1, N_CONTROLS + N_STATES * DEGREE
@@ -55,7 +57,7 @@ def stage_nlp(kind: str, rate_limits: np.ndarray):
         high += [np.zeros(NX), np.zeros(N_STATES * DEGREE), rate_limits]
     final = xs[INTERVALS]
     end = EndPoint(final[:NX - 1] * SCALE, ode(final[:N_STATES], final[N_STATES:NX - 1], final[NX - 1], P)[1])
-    objective, requirements = PROBLEMS[kind](end)
+    objective, requirements = STATEMENTS[kind](end)
     g.append(ca.vertcat(*[r.expression / r.scale for r in requirements]))
     low.append(np.array([r.low / r.scale for r in requirements]))
     high.append(np.array([r.high / r.scale for r in requirements]))

@@ -20,7 +20,8 @@ import scipy.sparse.linalg as sparse_linalg
 
 from tiltrotor_advisor.optimal.optimizer import optimizer
 from tiltrotor_advisor.model.parameters import Parameters
-from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure, initial_condition
+from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
+from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
 
 ACTIVE_MULTIPLIER = 1e-8
 NEIGHBOURS = {"+100 lb": ({"weight_lb": 14100.0}, {}), "+500 lb": ({"weight_lb": 14500.0}, {}),

@@ -1,8 +1,8 @@
 """The advisor's planner in its own process, so that no solve ever holds up the state callback.
 
 The node talks to it through a pipe: at start the worker computes (or reads
-from the disk cache) the decision plan and sends its summary; then it
-answers re-plan requests.  Before saying it is ready it flies one re-plan
+from the disk cache) the decision plan and sends it (without the warm starts,
+which only re-plans need); then it answers re-plan requests with ReplanResults.  Before saying it is ready it flies one re-plan
 at the nominal failure point, so that the first real one finds every solver
 built and every compiled library loaded.
 """
@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import multiprocessing
 import traceback
-from dataclasses import asdict
 
 from ..model.parameters import Parameters
-from ..takeoff.procedure import TakeoffProcedure, initial_condition
-from .plan import CONTINUE, REJECT, ReplanRequest, compute_plan, replan
+from ..takeoff.pilot_delay import initial_condition
+from ..takeoff.procedure import TakeoffProcedure
+from ..takeoff.rules import CONTINUE, REJECT
+from .plan import compute_plan
+from .replan import ReplanRequest, replan
 
 
 def warm_up_request(procedure: TakeoffProcedure, params: Parameters, action: str, max_iterations: int) -> ReplanRequest:
@@ -32,7 +34,7 @@ def _serve(connection, params: Parameters, procedure: TakeoffProcedure, governor
         plan = compute_plan(params, procedure, governor)
         for action in (CONTINUE, REJECT):
             replan(plan, warm_up_request(procedure, params, action, max_iterations))
-        connection.send(("plan", plan.summary()))
+        connection.send(("plan", plan.without_warm_starts()))
     except Exception as error:  # the node reports it; nothing to plan with
         connection.send(("error", f"{type(error).__name__}: {error}\n{traceback.format_exc()}"))
         return
@@ -44,7 +46,7 @@ def _serve(connection, params: Parameters, procedure: TakeoffProcedure, governor
         if message is None:
             return
         try:
-            connection.send(("replanned", asdict(replan(plan, message))))
+            connection.send(("replanned", replan(plan, message)))
         except Exception as error:
             connection.send(("replan_error", f"{type(error).__name__}: {error}"))
 

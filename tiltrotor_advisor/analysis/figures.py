@@ -4,14 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+from ..model import aero_tables
+from ..model.aero_fits import xv15_coefficients
+from ..model.parameters import Parameters
+from ..plotting import plt, save_figure
+from ..takeoff.rules import PROBLEMS
 
-from ..model import aero_tables  # noqa: E402
-from ..model.aero_fits import xv15_coefficients  # noqa: E402
+NOMINAL = Parameters()
 
 ALPHA = np.linspace(-180.0, 180.0, 1441)
 
@@ -41,7 +42,7 @@ def fit_figures(out_dir: str | Path) -> list[Path]:
         ax.plot(ALPHA, fit.at_degrees(ALPHA), "-", lw=1.2)
         ax.plot(table.alpha_deg, table.value, "k.", ms=4)
         _panel(ax, f"fuselage {unit.split(',')[0]} (Tables 3-I, 3-III, 3-V)", unit)
-    written.append(_save(fig, out / "fit_fuselage.png"))
+    written.append(save_figure(fig, out / "fit_fuselage.png"))
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for ax, name, heli, air in [(axes[0], "CL", c.wing_lift_helicopter, c.wing_lift_airplane),
@@ -53,7 +54,7 @@ def fit_figures(out_dir: str | Path) -> list[Path]:
             ax.plot(table.alpha_deg, table.value, ".", color=colour, ms=4)
         _panel(ax, f"wing-pylon {name}, flap 20 deg (Tables 4-I..4-IV)", name)
         ax.legend(fontsize=7)
-    written.append(_save(fig, out / "fit_wing.png"))
+    written.append(save_figure(fig, out / "fit_wing.png"))
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
     elevators, curves = aero_tables.tail_lift()
@@ -75,7 +76,7 @@ def fit_figures(out_dir: str | Path) -> list[Path]:
     _panel(axes[2], "downwash at the tail, flap 20 (Tables 4-V)", "epsilon, deg")
     axes[2].set_xlim(-100, 100)
     axes[2].legend(fontsize=6)
-    written.append(_save(fig, out / "fit_tail_downwash.png"))
+    written.append(save_figure(fig, out / "fit_tail_downwash.png"))
 
     fig, ax = plt.subplots(figsize=(5, 3.6))
     mast, cm = aero_tables.wing_moment()
@@ -84,7 +85,7 @@ def fit_figures(out_dir: str | Path) -> list[Path]:
     ax.plot(90.0 - mast, cm, "k.", ms=6)
     ax.set(title="wing-pylon Cm, flap 20 (Table 4-VIII)", xlabel="nacelle angle, deg", ylabel="Cm")
     ax.grid(alpha=0.3)
-    written.append(_save(fig, out / "fit_wing_moment.png"))
+    written.append(save_figure(fig, out / "fit_wing_moment.png"))
     return written
 
 
@@ -112,15 +113,7 @@ def power_curve_figure(curve: dict, path: str | Path) -> Path:
                  title=f"terms of eq. (20), nacelle {first['nacelle_deg']:g} deg")
     parts_ax.grid(alpha=0.3)
     parts_ax.legend(fontsize=8)
-    return _save(fig, Path(path))
-
-
-def _save(fig, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, Path(path))
 
 
 def takeoff_figure(result: dict, path: str | Path) -> Path:
@@ -129,15 +122,15 @@ def takeoff_figure(result: dict, path: str | Path) -> Path:
     t = np.array(tr["time_s"])
     fig, axes = plt.subplots(2, 3, figsize=(13, 7))
     ax = axes[0, 0]
-    ax.plot(tr["x_ft"], tr["h_ft"], "-")
+    ax.plot(tr["distance_ft"], tr["height_ft"], "-")
     fp = result["failure_point"]
     ax.plot([fp["distance_ft"]], [fp["height_ft"]], "rx", label="engine failure")
-    ax.plot([tr["x_ft"][0]], [tr["h_ft"][0]], "ko", ms=4, label="end of pilot delay")
+    ax.plot([tr["distance_ft"][0]], [tr["height_ft"][0]], "ko", ms=4, label="end of pilot delay")
     ax.set(xlabel="distance from brake release, ft", ylabel="height, ft", title="flight path")
     ax.legend(fontsize=7)
     panels = [
-        (axes[0, 1], [("h_ft", "height, ft"), ("airspeed_kn", "airspeed, kn")], "height and airspeed"),
-        (axes[0, 2], [("theta_deg", "pitch, deg"), ("nacelle_deg", "nacelle, deg")], "attitude and nacelle"),
+        (axes[0, 1], [("height_ft", "height, ft"), ("airspeed_kn", "airspeed, kn")], "height and airspeed"),
+        (axes[0, 2], [("pitch_deg", "pitch, deg"), ("nacelle_deg", "nacelle, deg")], "attitude and nacelle"),
         (axes[1, 0], [("thrust_lb", "thrust per rotor, lb")], "thrust"),
         (axes[1, 1], [("stick_in", "stick, in")], "stick"),
         (axes[1, 2], [("power_required_hp", "power required, hp"), ("power_available_hp", "power available, hp")],
@@ -149,7 +142,7 @@ def takeoff_figure(result: dict, path: str | Path) -> Path:
         ax.set(xlabel="time after the pilot delay, s", title=title)
         ax.legend(fontsize=7)
     twin = axes[1, 1].twinx()
-    twin.plot(t, np.array(tr["omega_rad_s"]) / result["inputs"]["parameters"]["rotor_speed_rad_s"], "C3--")
+    twin.plot(t, np.array(tr["rotor_speed_rad_s"]) / result["inputs"]["parameters"]["rotor_speed_rad_s"], "C3--")
     twin.set_ylabel("rotor speed / Omega0", color="C3")
     for ax in axes.flat:
         ax.grid(alpha=0.3)
@@ -157,22 +150,22 @@ def takeoff_figure(result: dict, path: str | Path) -> Path:
     runway = f"{result['runway_ft']:,.0f} ft" if result["runway_ft"] is not None else "no converged answer"
     fig.suptitle(f"{result['case'].upper()} ({status}): runway {runway}, {result['inputs']['weight_lb']:,.0f} lb, "
                  f"governor {result['inputs']['governor']}", fontsize=11)
-    return _save(fig, Path(path))
+    return save_figure(fig, Path(path))
 
 
 def study_figure(name: str, records: list[dict], path: str | Path) -> Path:
     """Every case of one study overlaid: flight paths and rotor speed of the CTO and the RTO (Figs. 5-10)."""
     fig, axes = plt.subplots(2, 2, figsize=(12, 7))
-    for column, problem in enumerate(("cto", "rto")):
+    for column, problem in enumerate(PROBLEMS):
         for index, record in enumerate(records):
             part = record.get(problem, {})
             tr = part.get("trajectory")
             if not tr or part.get("status") != "optimal":
                 continue
             label = f"{record['label']}: {part['runway_ft']:,.0f} ft"
-            axes[0, column].plot(tr["x_ft"], tr["h_ft"], color=f"C{index % 10}", label=label)
-            omega0 = record["case"]["parameters"].get("rotor_speed_rad_s", 61.68)
-            axes[1, column].plot(tr["time_s"], np.array(tr["omega_rad_s"]) / omega0, color=f"C{index % 10}")
+            axes[0, column].plot(tr["distance_ft"], tr["height_ft"], color=f"C{index % 10}", label=label)
+            omega0 = record["case"]["parameters"].get("rotor_speed_rad_s", NOMINAL.rotor_speed_rad_s)
+            axes[1, column].plot(tr["time_s"], np.array(tr["rotor_speed_rad_s"]) / omega0, color=f"C{index % 10}")
         axes[0, column].set(xlabel="distance from brake release, ft", ylabel="height, ft",
                             title=f"{problem.upper()} flight paths")
         axes[1, column].set(xlabel="time after the pilot delay, s", ylabel="rotor speed / Omega0",
@@ -181,7 +174,7 @@ def study_figure(name: str, records: list[dict], path: str | Path) -> Path:
     for ax in axes.flat:
         ax.grid(alpha=0.3)
     fig.suptitle(f"study {name}", fontsize=11)
-    return _save(fig, Path(path))
+    return save_figure(fig, Path(path))
 
 
 def decision_figure(result: dict, path: str | Path) -> Path:
@@ -189,7 +182,7 @@ def decision_figure(result: dict, path: str | Path) -> Path:
     curve = result["curve"]
     x = np.array([e["failure_distance_ft"] for e in curve])
     fig, ax = plt.subplots(figsize=(9, 5.5))
-    for problem, style in (("cto", "C0o-"), ("rto", "C3s-")):
+    for problem, style in zip(PROBLEMS, ("C0o-", "C3s-")):
         y = np.array([e[f"{problem}_runway_ft"] if e[f"{problem}_status"] == "optimal" else np.nan for e in curve])
         ax.plot(x, y, style, ms=4, label=f"{problem.upper()} runway required")
         bad = [e["failure_distance_ft"] for e in curve if e[f"{problem}_status"] != "optimal"]
@@ -217,7 +210,7 @@ def decision_figure(result: dict, path: str | Path) -> Path:
            title=f"takeoff decision, {result['weight_lb']:,.0f} lb, governor {result['governor']}")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    return _save(fig, Path(path))
+    return save_figure(fig, Path(path))
 
 
 def charts_figure(points: list[dict], limits: list[dict], path: str | Path) -> Path:
@@ -235,4 +228,4 @@ def charts_figure(points: list[dict], limits: list[dict], path: str | Path) -> P
     for ax in (left, right):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    return _save(fig, Path(path))
+    return save_figure(fig, Path(path))

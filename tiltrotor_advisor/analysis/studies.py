@@ -8,12 +8,12 @@ gamma_0 8 deg, a 0.2 g, t_d 1 s, governor off, 21 nodes.
 
 from __future__ import annotations
 
-import math
 import re
 import time
 from dataclasses import asdict, dataclass, field, replace
 
 from ..model.parameters import Parameters
+from ..output import finite_or_null
 from ..takeoff.procedure import TakeoffProcedure
 
 NOMINAL = Parameters()
@@ -120,8 +120,8 @@ def cases(name: str, governor: str | None = None) -> list[Case]:
     return chosen
 
 
-TRAJECTORY_KEYS = ("time_s", "x_ft", "h_ft", "airspeed_kn", "omega_rad_s", "theta_deg", "nacelle_deg",
-                   "power_required_hp", "power_available_hp")
+FIGURE_COLUMNS = ("distance_ft", "height_ft", "airspeed_kn", "rotor_speed_rad_s", "pitch_deg", "nacelle_deg",
+                  "power_required_hp", "power_available_hp")  # what the study figures draw
 
 
 def run_case(case: Case) -> dict:
@@ -141,16 +141,13 @@ def run_case(case: Case) -> dict:
             record[problem] = {"status": "failed", "error": f"{type(error).__name__}: {error}", "runway_ft": None}
             continue
         record[problem] = {
-            "status": result["status"], "runway_ft": result["runway_ft"], "iterations": result["iterations"],
-            "solve_time_s": result["solve_time_s"], "total_time_s": result["total_time_s"],
-            "start": result["start"], "max_resimulation_error_ft": _finite(result["max_resimulation_error_ft"]),
-            "final_time_s": result["final_time_s"], "terminal": result["terminal"],
-            "failure_point": result["failure_point"],
-            "trajectory": {k: result["trajectory"][k] for k in TRAJECTORY_KEYS},
+            "status": result.status, "runway_ft": result.runway_ft, "iterations": result.iterations,
+            "solve_time_s": result.solve_time_s, "total_time_s": result.total_time_s,
+            "start": result.start, "max_resimulation_error_ft": finite_or_null(result.max_resimulation_error_ft),
+            "final_time_s": result.final_time_s, "terminal": result.terminal,
+            "failure_point": asdict(result.initial.failure),
+            "trajectory": result.trajectory.to_json(FIGURE_COLUMNS),
         }
     record["wall_time_s"] = time.perf_counter() - started
     return record
 
-
-def _finite(value):
-    return value if isinstance(value, (int, float)) and math.isfinite(value) else None

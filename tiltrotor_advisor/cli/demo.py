@@ -30,7 +30,10 @@ def add_arguments(parser) -> None:
 
 
 def main(args) -> int:
-    from ..recording.bag_analysis import BagError, analysis_figure, analyze, read_bag, summary_text
+    from ..recording.analysis_figure import analysis_figure
+    from ..recording.bag_analysis import analyze, summary_text
+    from ..recording.bag_reader import read_bag
+    from ..recording.errors import BagError
     from ..launch import run_demo
     params = model_parameters(args)
     weight = params.weight_lb

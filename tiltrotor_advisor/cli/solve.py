@@ -40,7 +40,7 @@ def main(args) -> int:
     try:
         result = solve_case(args.problem, procedure, params, governor=args.governor,
                             rate_limit_scale=args.rate_limit_scale, nodes=args.nodes,
-                            transcription=args.transcription)
+                            transcription=args.transcription).to_json()
     except TrimError as error:
         raise BadInput(str(error)) from None
     from ..analysis.figures import takeoff_figure

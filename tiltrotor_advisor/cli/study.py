@@ -40,7 +40,7 @@ def main(args) -> int:
         return f"{record['study']} {record['label']}: " + ", ".join(parts) + f" ({record['wall_time_s']:.1f} s)"
 
     started = time.perf_counter()
-    from ..optimal.transcription import takeoff_ode
+    from ..optimal.ode import takeoff_ode
     takeoff_ode().pointwise("values")  # compile once here, before the workers would each do it
     records = run_sweep(selected, run_case, out, jobs=jobs, scheduler=args.scheduler, describe=describe,
                         cost=lambda case: case.nodes * (3 if case.transcription == "radau" else 1))

@@ -21,10 +21,6 @@ from .units import GRAVITY_FT_S2, HP_TO_FT_LB_S
 from .parameters import Parameters
 from .rotor import rotor_state
 
-STATE_NAMES = ("w", "u", "theta", "q", "Omega", "h", "x")
-STATE_UNITS = ("ft/s", "ft/s", "rad", "rad/s", "rad/s", "ft", "ft")
-CONTROL_NAMES = ("thrust", "stick", "nacelle")
-CONTROL_UNITS = ("lb", "in", "rad")
 OUTPUT_NAMES = ("power_required", "induced_velocity", "thrust_coefficient", "airspeed", "flight_path_angle",
                 "download", "cyclic", "elevator", "advance_ratio", "climb_ratio", "tangential_ratio",
                 "vortex_ring_indicator")
@@ -33,7 +29,7 @@ SPEED_FLOOR_FT_S = 1e-3
 
 @dataclass
 class Motion:
-    derivative: object  # d/dt of STATE_NAMES
+    derivative: object  # d/dt of states.STATE_NAMES
     outputs: dict  # OUTPUT_NAMES -> expression
 
 

@@ -105,6 +105,16 @@ class RotorState:
         return self.power_required / HP_TO_FT_LB_S
 
 
+def thrust_coefficient(thrust, rotor_speed, p):
+    """C_T of one rotor, eq. (21): at the current rotor speed, so its limits (32) are limits on T / Omega^2."""
+    return thrust / (p.air_density * p.disc_area_ft2 * (rotor_speed * p.rotor_radius_ft) ** 2)
+
+
+def thrust_for_coefficient(coefficient, rotor_speed, p):
+    """The thrust of one rotor (lb) at a thrust coefficient, eq. (21) solved for T."""
+    return coefficient * p.air_density * p.disc_area_ft2 * (rotor_speed * p.rotor_radius_ft) ** 2
+
+
 def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, p, induced_ratio=None,
                 evaluation=DIRECT) -> RotorState:
     """Inflow and power of each rotor (both alike) at body velocities u, w (ft/s), pitch rate q.
@@ -124,7 +134,7 @@ def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, p, induced_ratio=
     uc, ut = climb / v_h, tangential / v_h  # (15)
     v = induced_velocity_ratio(uc, ut, evaluation) if induced_ratio is None else induced_ratio
     tip_speed = rotor_speed * p.rotor_radius_ft
-    ct = thrust / (rho * area * tip_speed ** 2)  # (21)
+    ct = thrust_coefficient(thrust, rotor_speed, p)  # (21)
     mu = tangential / tip_speed  # (22)
     momentum = ct * ca.sqrt(positive_thrust / (rho * area * tip_speed ** 2) / 2.0)
     profile = p.solidity * p.blade_cd * (1.0 + ADVANCE_RATIO_COEFFICIENT * mu * mu) / 8.0

@@ -10,7 +10,9 @@ the re-planned one, or the precomputed one if the re-plan fails or is not
 back within ``replan_timeout_s`` (plan status FALLBACK, with the reason).
 
 The state callback only interpolates the start-up plan: every solve runs in
-the planner process (planner_process.py).
+the planner process (advisory/planner_process.py).  The node asks the
+decision plan (advisory/plan.py) through its API and converts in
+conversion.py; the logic is in the core.
 """
 
 from __future__ import annotations
@@ -20,22 +22,24 @@ import sys
 import threading
 import time
 
-from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Path
+from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
+from rclpy.node import Node
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
+from ..advisory.advice import advise, invalid_fields
+from ..advisory.plan import DecisionPlan, PlanReference
 from ..advisory.planner_process import PlannerProcess
-from ..advisory.plan import (CONTINUE, ReplanRequest, ReplanResult, advise, invalid_fields, nearest_index,
-                                reference_of)
+from ..advisory.replan import ReplanRequest, ReplanResult, fallback
+from ..model.states import DISTANCE, HEIGHT, airspeed_ft_s
+from ..model.units import KNOT_TO_FT_S
+from ..takeoff.rules import PROBLEMS
 from . import conversion
 from .declared import declare_model, float_range, run_node
+from .qos import DIAGNOSTICS_DEPTH, LATCHED, STREAM
 
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 SUBSCRIBER_WAIT_S = 10.0
-STREAM = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
 class AdvisorNode(Node):
@@ -78,13 +82,14 @@ class AdvisorNode(Node):
 
         self.advisory_publisher = self.create_publisher(Advisory, value("advisory_topic"), STREAM)
         self.reference_publishers = {name: self.create_publisher(ReferenceTrajectory, f"{prefix}/{name}", LATCHED)
-                                     for name in ("cto", "rto", "active")}
+                                     for name in (*PROBLEMS, "active")}
         self.path_publishers = {name: self.create_publisher(Path, f"{prefix}/{name}_path", LATCHED)
-                                for name in ("cto", "rto", "active")}
-        self.diagnostics_publisher = self.create_publisher(DiagnosticArray, value("diagnostics_topic"), 10)
+                                for name in (*PROBLEMS, "active")}
+        self.diagnostics_publisher = self.create_publisher(DiagnosticArray, value("diagnostics_topic"),
+                                                           DIAGNOSTICS_DEPTH)
         self.create_subscription(AircraftState, value("state_topic"), self.on_state, STREAM)
 
-        self.plan = None  # plan.summary() from the planner process
+        self.plan: DecisionPlan | None = None  # from the planner process, without its warm starts
         self.plan_error = ""
         self.last_advisory = Advisory()
         self.last_state_time = None  # monotonic time of the last state received
@@ -136,7 +141,7 @@ class AdvisorNode(Node):
                         self.pending_index = advice.nearest_index
             if self.failure is not None:
                 advisory.engine_failed = True
-                advisory.action = conversion.ACTIONS[self.failure["action"]]
+                advisory.action = conversion.ACTION_CONSTANTS[self.failure["action"]]
         with self.lock:
             advisory.plan_status, advisory.plan_detail = self.plan_status, self.plan_detail
         if plan is not None and not problems:
@@ -145,15 +150,14 @@ class AdvisorNode(Node):
         advisory.header.stamp = self.get_clock().now().to_msg()
         self.advisory_publisher.publish(advisory)
 
-    def _fill(self, advisory: Advisory, plan: dict, advice) -> None:
-        decision = plan["decision"]
-        tdp = decision["tdp"] or {}
+    def _fill(self, advisory: Advisory, plan: DecisionPlan, advice) -> None:
+        tdp = plan.tdp or {}
         advisory.past_tdp = advice.past_tdp
-        advisory.action = conversion.ACTIONS[advice.action]
-        required = decision["field_length_required_ft"]
+        advisory.action = conversion.ACTION_CONSTANTS[advice.action]
+        required = plan.field_length_required_ft
         advisory.field_length_required_ft = float(required) if required is not None else math.nan
         advisory.takeoff_allowed = required is not None and required <= self.runway_available_ft
-        balanced = decision["balanced_field_length_ft"]
+        balanced = plan.balanced_field_length_ft
         advisory.balanced_field_length_ft = float(balanced) if balanced is not None else math.nan
         advisory.cto_runway_required_ft = advice.cto_runway_required_ft
         advisory.rto_runway_required_ft = advice.rto_runway_required_ft
@@ -202,14 +206,13 @@ class AdvisorNode(Node):
                 continue
             kind, payload = message
             if kind == "plan":
-                self.plan = payload
-                decision = payload["decision"]
-                tdp = decision["tdp"] or {}
-                required = decision["field_length_required_ft"]
+                plan = self.plan = payload
+                tdp = plan.tdp or {}
+                required = plan.field_length_required_ft
                 with self.lock:
                     self.plan_status = Advisory.PLAN_PRECOMPUTED
-                    self.plan_detail = (f"decision plan {'read from the cache' if payload['from_cache'] else 'computed'}"
-                                        f" ({payload['compute_time_s']:.1f} s); TDP at {tdp.get('distance_ft', math.nan):.0f}"
+                    self.plan_detail = (f"decision plan {'read from the cache' if plan.from_cache else 'computed'} "
+                                        f"({plan.compute_time_s:.1f} s); TDP at {tdp.get('distance_ft', math.nan):.0f}"
                                         " ft, field length required "
                                         + (f"{required:.0f} ft" if required is not None else "none (no TDP works)"))
                 self.get_logger().info(self.plan_detail)
@@ -217,7 +220,7 @@ class AdvisorNode(Node):
                 self.published_index = 0
                 self._publish_precomputed(0)  # for a failure at brake release, until states arrive
             elif kind == "replanned":
-                self._replanned(ReplanResult(**payload))
+                self._replanned(payload)
             elif kind in ("error", "replan_error", "exited"):
                 detail = f"planner: {payload}"
                 self.get_logger().error(detail)
@@ -238,17 +241,16 @@ class AdvisorNode(Node):
             self._fly_fallback(f"the re-plan ended {result.status} ({result.solver_status})")
             return
         failure["answered"] = True
-        reference = {"kind": result.kind, "status": result.status, "runway_required_ft": result.runway_required_ft,
-                     "failure_distance_ft": failure["request"].state[6], "failure_height_ft":
-                         failure["request"].state[5], "failure_speed_kn": conversion.speed_kn(
-                         failure["request"].state[1], failure["request"].state[0]), "trajectory": result.trajectory}
+        state = failure["request"].state
+        reference = PlanReference(result.problem, result.status, result.runway_required_ft, state[DISTANCE],
+                                  state[HEIGHT], airspeed_ft_s(state) / KNOT_TO_FT_S, result.trajectory)
         self._publish_active(reference, "replanned", result.start_time_s)
         latency = time.monotonic() - failure["detected"]
         with self.lock:
             self.plan_status = Advisory.PLAN_REPLANNED
             how = (f"{result.iterations} iterations, from {result.warm_from}" if result.warm_from
                    else result.detail or result.solver_status)
-            self.plan_detail = (f"{result.kind.upper()} re-planned from the actual state in {latency * 1e3:.0f} ms "
+            self.plan_detail = (f"{result.problem.upper()} re-planned from the actual state in {latency * 1e3:.0f} ms "
                                 f"({how}): runway required {result.runway_required_ft:.0f} ft")
         self.get_logger().info(self.plan_detail)
 
@@ -256,15 +258,13 @@ class AdvisorNode(Node):
         failure = self.failure
         failure["answered"] = True
         plan = self.plan
-        request = failure["request"]
-        kind = "cto" if request.action == CONTINUE else "rto"
-        entry = plan["curve"][nearest_index(plan["curve"], request.state[6])]
-        reference = reference_of(entry, kind)
-        self._publish_active(reference, "fallback", request.time_s + self.params.pilot_delay_s)
+        backup = fallback(plan, failure["request"], reason)
+        reference = plan.reference(backup.index, backup.problem)
+        self._publish_active(reference, "fallback", backup.start_time_s)
         with self.lock:
             self.plan_status = Advisory.PLAN_FALLBACK
-            self.plan_detail = (f"{reason}: flying the precomputed {kind.upper()} for a failure at "
-                                f"{entry['failure_distance_ft']:.0f} ft")
+            self.plan_detail = (f"{reason}: flying the precomputed {backup.problem.upper()} for a failure at "
+                                f"{reference.failure_distance_ft:.0f} ft")
         self.get_logger().warning(self.plan_detail)
         self.publish_health(level="warn", text=self.plan_detail)
 
@@ -280,15 +280,14 @@ class AdvisorNode(Node):
                                       f"to the advisory topic after {SUBSCRIBER_WAIT_S:g} s; going on")
 
     def _publish_precomputed(self, index: int) -> None:
-        entry = self.plan["curve"][index]
         stamp = self.get_clock().now().to_msg()
-        for kind in ("cto", "rto"):
-            reference = reference_of(entry, kind)
-            self.reference_publishers[kind].publish(
+        for problem in PROBLEMS:
+            reference = self.plan.reference(index, problem)
+            self.reference_publishers[problem].publish(
                 conversion.reference_message(reference, stamp, "precomputed", False, math.nan))
-            self.path_publishers[kind].publish(conversion.path_message(reference, stamp))
+            self.path_publishers[problem].publish(conversion.path_message(reference, stamp))
 
-    def _publish_active(self, reference: dict, source: str, start_time_s: float) -> None:
+    def _publish_active(self, reference: PlanReference, source: str, start_time_s: float) -> None:
         stamp = self.get_clock().now().to_msg()
         self.reference_publishers["active"].publish(
             conversion.reference_message(reference, stamp, source, True, start_time_s))

@@ -17,6 +17,7 @@ from rclpy.signals import SignalHandlerOptions
 
 from ..model.parameters import ParameterError, Parameters
 from ..takeoff.procedure import TakeoffProcedure
+from ..takeoff.rules import GOVERNORS, check_governor
 
 
 def float_range(low: float, high: float) -> dict:
@@ -26,26 +27,25 @@ def float_range(low: float, high: float) -> dict:
 def declare_model(node: Node) -> tuple[Parameters, TakeoffProcedure, str]:
     """Declare weight, governor, model parameters and procedure; return them validated (ParameterError if not)."""
     declare = node.declare_parameter
-    declare("weight_lb", 14000.0, ParameterDescriptor(description="gross weight (lb)",
-                                                      **float_range(10000.0, 16000.0)))
-    declare("governor", "off", ParameterDescriptor(description="rotor governor after the pilot delay: off or on"))
+    nominal, procedure = Parameters(), TakeoffProcedure()
+    declare("weight_lb", nominal.weight_lb, ParameterDescriptor(description="gross weight (lb)",
+                                                                **float_range(*Parameters.info("weight_lb")["range"])))
+    declare("governor", "off", ParameterDescriptor(description="rotor governor after the pilot delay: "
+                                                               + " or ".join(GOVERNORS)))
     declare("model_parameters", [""], ParameterDescriptor(
         description="model parameters as NAME=VALUE (any name of `tiltrotor params`), e.g. k_ind=1.2"))
-    declare("liftoff_speed_kn", 40.0, ParameterDescriptor(description="procedure lift-off speed V_L (kn)",
-                                                          **float_range(20.0, 80.0)))
-    declare("climb_angle_deg", 8.0, ParameterDescriptor(description="procedure climb angle (deg)",
-                                                        **float_range(2.0, 20.0)))
-    declare("acceleration_g", 0.2, ParameterDescriptor(description="procedure acceleration (g)",
-                                                       **float_range(0.05, 0.5)))
+    for name, description in (("liftoff_speed_kn", "procedure lift-off speed V_L (kn)"),
+                              ("climb_angle_deg", "procedure climb angle (deg)"),
+                              ("acceleration_g", "procedure acceleration (g)")):
+        low, high, _ = TakeoffProcedure.RANGES[name]
+        declare(name, getattr(procedure, name), ParameterDescriptor(description=description,
+                                                                    **float_range(low, high)))
     value = lambda name: node.get_parameter(name).value  # noqa: E731
     assignments = [a for a in value("model_parameters") if a]
-    params = Parameters().with_values(weight_lb=value("weight_lb")).with_assignments(assignments).validate()
+    params = nominal.with_values(weight_lb=value("weight_lb")).with_assignments(assignments).validate()
     procedure = TakeoffProcedure(liftoff_speed_kn=value("liftoff_speed_kn"), climb_angle_deg=value("climb_angle_deg"),
                                  acceleration_g=value("acceleration_g")).validate()
-    governor = value("governor")
-    if governor not in ("off", "on"):
-        raise ParameterError(f"governor = {governor!r} is not one of off, on")
-    return params, procedure, governor
+    return params, procedure, check_governor(value("governor"))
 
 
 BAD_PARAMETER = (ParameterError, InvalidParameterValueException, InvalidParameterTypeException,

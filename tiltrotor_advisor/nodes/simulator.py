@@ -19,11 +19,13 @@ from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
-from ..simulation.takeoff_simulation import FailureTrigger, TakeoffSimulation
 from ..model.parameters import ParameterError
+from ..simulation.nominal import FailureTrigger
+from ..simulation.takeoff_simulation import TakeoffSimulation
+from ..takeoff.rules import PROBLEMS
 from . import conversion
-from .advisor import LATCHED, STREAM
 from .declared import declare_model, float_range, run_node
+from .qos import LATCHED, STREAM
 
 
 class SimulatorNode(Node):
@@ -80,9 +82,9 @@ class SimulatorNode(Node):
         self.publisher = self.create_publisher(AircraftState, value("state_topic"), STREAM)
         self.create_subscription(Advisory, value("advisory_topic"), self.on_advisory, STREAM)
         self.create_subscription(ReferenceTrajectory, f"{prefix}/active", self.on_active, LATCHED)
-        for kind in ("cto", "rto"):
-            self.create_subscription(ReferenceTrajectory, f"{prefix}/{kind}",
-                                     lambda message, kind=kind: self.references_seen.add(kind), LATCHED)
+        for problem in PROBLEMS:
+            self.create_subscription(ReferenceTrajectory, f"{prefix}/{problem}",
+                                     lambda message, problem=problem: self.references_seen.add(problem), LATCHED)
         self.timer = self.create_timer(self.dt_s / value("real_time_factor"), self.tick)
         self.get_logger().info(f"simulator: {params.weight_lb:g} lb, failure {failure or 'none'}")
 
@@ -94,7 +96,10 @@ class SimulatorNode(Node):
             self.simulation.set_decision(conversion.ACTION_NAMES[message.action])
 
     def on_active(self, message: ReferenceTrajectory) -> None:
-        self.simulation.set_reference(conversion.reference_from_message(message))
+        try:
+            self.simulation.set_reference(conversion.reference_from_message(message))
+        except ParameterError as error:  # nothing flyable in it: the delay's controls stay held, and it is said
+            self.get_logger().error(f"active reference not flown: {error}")
 
     def tick(self) -> None:
         if self.finished:

@@ -1,17 +1,20 @@
-"""One case from inputs to a reported answer: takeoff procedure, optimisation, check, report."""
+"""One case from inputs to a reported answer: takeoff procedure, optimisation, check, report (CaseResult,
+whose to_json() is what `tiltrotor solve --json` prints)."""
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, fields, replace
+from dataclasses import asdict, dataclass, fields, replace
 from functools import lru_cache
 
-from ..model.dynamics import STATE_NAMES
+from ..model.states import STATE_NAMES
 from .optimizer import optimizer
-from .transcription import AUGMENTED
+from .ode import AUGMENTED
 from ..model.parameters import Parameters
-from ..takeoff.procedure import InitialCondition, TakeoffProcedure, initial_condition
+from ..takeoff.procedure import TakeoffProcedure
+from ..model.trajectory import Trajectory
+from ..takeoff.pilot_delay import InitialCondition, initial_condition
 
 
 CONTINUATION_STEPS = (0.5, 1.0)
@@ -82,13 +85,58 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
     return chosen, attempts
 
 
+@dataclass
+class CaseResult:
+    """One CTO or RTO case solved: the answer, how it was found, and where to start a neighbour from."""
+
+    problem: str  # cto or rto
+    status: str  # optimal, infeasible, failed
+    solver_status: str
+    runway_ft: float | None  # None unless optimal: never a number from an unconverged solve
+    final_time_s: float | None
+    solve_time_s: float
+    total_time_s: float
+    build_time_s: float
+    iterations: int
+    start: str  # the start the answer came from
+    starts: list  # every start tried: {start, status, runway_ft, iterations}
+    inputs: dict
+    initial: InitialCondition
+    terminal: dict
+    max_resimulation_error_ft: float
+    resimulation: dict
+    trajectory: Trajectory  # also when not optimal: IPOPT's last point, for diagnosis
+    unconverged_runway_ft: float | None  # the objective at that point when not optimal
+    warm: dict  # the primal-dual point, to warm-start a neighbouring case
+
+    @property
+    def optimal(self) -> bool:
+        return self.status == "optimal"
+
+    def to_json(self) -> dict:
+        """The `tiltrotor solve --json` object (issue 3's fields)."""
+        initial = self.initial
+        return {
+            "case": self.problem, "status": self.status, "solver_status": self.solver_status,
+            "runway_ft": self.runway_ft, "final_time_s": self.final_time_s, "solve_time_s": self.solve_time_s,
+            "total_time_s": self.total_time_s, "build_time_s": self.build_time_s, "iterations": self.iterations,
+            "start": self.start, "starts": self.starts, "inputs": self.inputs,
+            "initial_state": {**dict(zip(STATE_NAMES, initial.state)), "thrust_lb": initial.control[0],
+                              "stick_in": initial.control[1], "nacelle_deg": math.degrees(initial.control[2]),
+                              "time_since_failure_s": initial.time_since_failure_s},
+            "failure_point": asdict(initial.failure), "terminal": self.terminal,
+            "max_resimulation_error_ft": self.max_resimulation_error_ft, "resimulation": self.resimulation,
+            "trajectory": self.trajectory.to_json(), "unconverged_runway_ft": self.unconverged_runway_ft,
+        }
+
+
 def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, governor: str = "off",
                rate_limit_scale: float = 1.0, nodes: int = 21, transcription: str = "radau", warm=None,
-               initial: InitialCondition | None = None, with_warm: bool = False, check: bool = True,
-               starts: str = "all", max_iterations: int | None = None):
-    """Solve one CTO or RTO case and return the report (a JSON-ready dict); optionally the warm start too.
+               initial: InitialCondition | None = None, check: bool = True, starts: str = "all",
+               max_iterations: int | None = None) -> CaseResult:
+    """Solve one CTO or RTO case.
 
-    With ``warm`` (a neighbouring solution) only that start is used, as sweeps
+    With ``warm`` (a neighbouring solution's CaseResult.warm) only that start is used, as sweeps
     and on-line re-planning do; without it, two starts (see _solve_multistart),
     or with ``starts="profile"`` the profile guess alone.  ``check`` re-flies the
     answer (resimulation.py).  ``max_iterations`` caps IPOPT (warm or profile start only): a solve that
@@ -107,31 +155,16 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
                                                                    rate_limit_scale, nodes, transcription,
                                                                    initial, check)
     optimal = solution.status == "optimal"
-    report = {
-        "case": problem,
-        "status": solution.status,
-        "solver_status": solution.solver_status,
-        "runway_ft": solution.runway_ft if optimal else None,
-        "final_time_s": solution.final_time_s if optimal else None,
-        "solve_time_s": solution.solve_time_s,
-        "total_time_s": time.perf_counter() - started,
-        "build_time_s": opt.build_time_s,
-        "iterations": solution.iterations,
-        "start": start,
-        "starts": [{"start": name, "status": s.status, "runway_ft": s.runway_ft if s.status == "optimal" else None,
-                    "iterations": s.iterations} for name, s, _ in attempts],
-        "inputs": {"weight_lb": params.weight_lb, "governor": governor, "rate_limit_scale": rate_limit_scale,
-                   "transcription": transcription, "nodes": nodes, **asdict(procedure),
-                   "pilot_delay_s": params.pilot_delay_s,
-                   "parameters": {name: value for name, value in params}},
-        "initial_state": {**dict(zip(STATE_NAMES, initial.state)), "thrust_lb": initial.control[0],
-                          "stick_in": initial.control[1], "nacelle_deg": math.degrees(initial.control[2]),
-                          "time_since_failure_s": initial.time_since_failure_s},
-        "failure_point": asdict(initial.failure),
-        "terminal": solution.terminal,
-        "max_resimulation_error_ft": solution.max_resimulation_error_ft,
-        "resimulation": solution.resimulation,
-        "trajectory": solution.trajectory,
-        "unconverged_runway_ft": None if optimal else solution.runway_ft,
-    }
-    return (report, warm_next) if with_warm else report
+    return CaseResult(
+        problem=problem, status=solution.status, solver_status=solution.solver_status,
+        runway_ft=solution.runway_ft if optimal else None, final_time_s=solution.final_time_s if optimal else None,
+        solve_time_s=solution.solve_time_s, total_time_s=time.perf_counter() - started,
+        build_time_s=opt.build_time_s, iterations=solution.iterations, start=start,
+        starts=[{"start": name, "status": s.status, "runway_ft": s.runway_ft if s.status == "optimal" else None,
+                 "iterations": s.iterations} for name, s, _ in attempts],
+        inputs={"weight_lb": params.weight_lb, "governor": governor, "rate_limit_scale": rate_limit_scale,
+                "transcription": transcription, "nodes": nodes, **asdict(procedure),
+                "pilot_delay_s": params.pilot_delay_s, "parameters": {name: value for name, value in params}},
+        initial=initial, terminal=solution.terminal, max_resimulation_error_ft=solution.max_resimulation_error_ft,
+        resimulation=solution.resimulation, trajectory=solution.trajectory,
+        unconverged_runway_ft=None if optimal else solution.runway_ft, warm=warm_next)

@@ -2,10 +2,9 @@
 
 Failure points run along the whole nominal takeoff (MODEL.md section 6):
 
-* on the ground roll, at speeds below V_L.  RTO: the pilot delay at the
-  procedure's acceleration (an upper bound: the power decays during it), then
-  braking at a_b = 0.2 g to a stop, as eq. (42) brakes after touchdown:
-  x_f + V t_d + a t_d^2 / 2 + (V + a t_d)^2 / (2 a_b).  CTO: the aircraft
+* on the ground roll, at speeds below V_L.  RTO: takeoff.procedure's
+  GroundRejection, the pilot delay at the procedure's acceleration, then
+  braking at a_b to a stop: x_f + V t_d + a t_d^2 / 2 + (V + a t_d)^2 / (2 a_b).  CTO: the aircraft
   lifts off at once, at the failure speed instead of V_L, and the optimal
   CTO starts there (the failure at lift-off, h_0 = 0); where that lift-off
   trim or that CTO has no solution the continued takeoff is not possible.
@@ -14,9 +13,9 @@ Failure points run along the whole nominal takeoff (MODEL.md section 6):
 
 The decision: reject a failure at or before the TDP, continue after it.
 For a TDP at point k the field length required is the longest of every RTO
-up to k and every CTO after it, over failures up to the 35 ft screen
-height; the TDP minimises it.  The balanced field
-length is where the CTO and RTO curves cross.
+up to k and every CTO after it, over failures up to the screen height
+(rules.SCREEN_HEIGHT_FT); the TDP minimises it.  The balanced field length
+is where the CTO and RTO curves cross.
 """
 
 from __future__ import annotations
@@ -25,18 +24,17 @@ import math
 import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from ..model.units import GRAVITY_FT_S2, KNOT_TO_FT_S
 from ..model.parameters import Parameters
-from ..takeoff.procedure import TakeoffProcedure, failure_point, initial_condition
 from ..model.trim import TrimError
+from ..model.units import KNOT_TO_FT_S
+from ..takeoff.pilot_delay import initial_condition
+from ..takeoff.procedure import GroundRejection, Kinematics, TakeoffProcedure, failure_point
+from ..takeoff.rules import BRAKING_G, CTO, RTO, SCREEN_HEIGHT_FT, TDP_TIE_FT
 
-BRAKING_G = 0.2  # a_b of eq. (42)
-SCREEN_HEIGHT_FT = 35.0  # the end of the takeoff, as eq. (35)
-TIE_FT = 0.5  # field lengths this close count as equal when choosing the TDP
 GROUND_CTO_MAX_ITERATIONS = 300  # feasible ground CTOs take 11-25 warm iterations, infeasibility verdicts 140-500
 DEFAULT_GROUND_SPEEDS_KN = (20.0, 24.0, 28.0, 31.0, 34.0, 36.0, 38.0, 39.0)
 DEFAULT_HEIGHTS_FT = tuple(np.arange(0.0, 40.1, 2.5))
@@ -54,12 +52,11 @@ class FailureCase:
 def failure_cases(procedure: TakeoffProcedure, ground_speeds_kn=DEFAULT_GROUND_SPEEDS_KN,
                   heights_ft=DEFAULT_HEIGHTS_FT) -> list[FailureCase]:
     """The failure points in order along the takeoff (ground roll, then the climb)."""
-    a = procedure.acceleration_g * GRAVITY_FT_S2
+    kinematics = Kinematics(procedure)
     cases = []
     for speed in sorted(s for s in ground_speeds_kn if s < procedure.liftoff_speed_kn):
-        v = speed * KNOT_TO_FT_S
         cases.append(FailureCase("ground", replace(procedure, liftoff_speed_kn=speed, failure_height_ft=0.0),
-                                 v * v / (2 * a), 0.0, speed))
+                                 kinematics.ground_distance_at_speed(speed * KNOT_TO_FT_S), 0.0, speed))
     for height in sorted(heights_ft):
         at = replace(procedure, failure_height_ft=float(height))
         distance, speed, _, _ = failure_point(at)
@@ -67,11 +64,14 @@ def failure_cases(procedure: TakeoffProcedure, ground_speeds_kn=DEFAULT_GROUND_S
     return cases
 
 
+def ground_rejection(case: FailureCase, procedure: TakeoffProcedure, params: Parameters) -> GroundRejection:
+    """The RTO of a failure on the ground roll: the delay at the procedure's acceleration, then braking."""
+    return GroundRejection(case.distance_ft, case.speed_kn * KNOT_TO_FT_S, procedure.acceleration_g,
+                           params.pilot_delay_s)
+
+
 def ground_rto_runway_ft(case: FailureCase, procedure: TakeoffProcedure, params: Parameters) -> float:
-    a = procedure.acceleration_g * GRAVITY_FT_S2
-    v, t_d = case.speed_kn * KNOT_TO_FT_S, params.pilot_delay_s
-    v_end = v + a * t_d
-    return case.distance_ft + v * t_d + 0.5 * a * t_d ** 2 + v_end ** 2 / (2 * BRAKING_G * GRAVITY_FT_S2)
+    return ground_rejection(case, procedure, params).runway_ft
 
 
 def _solve(problem, case, params, governor, warm, check, keep=False, max_iterations=None):
@@ -84,28 +84,29 @@ def _solve(problem, case, params, governor, warm, check, keep=False, max_iterati
     except TrimError as error:
         return {"status": "infeasible", "runway_ft": None, "iterations": 0, "reason": str(error)}, warm
     if warm is not None:
-        report, warm_next = solve_case(problem, case.procedure, params, governor, warm=warm, initial=initial,
-                                       with_warm=True, check=check, max_iterations=max_iterations)
-        if report["status"] == "optimal":
-            return _summary(report, keep and warm_next), warm_next
-        if report["status"] == "infeasible":  # IPOPT's local certificate, from a feasible neighbour's solution
-            return _summary(report, keep and warm_next), warm
-    report, warm_next = solve_case(problem, case.procedure, params, governor, initial=initial, with_warm=True,
-                                   check=check, starts="all" if warm is None else "profile",
-                                   max_iterations=max_iterations if warm is not None else None)
-    summary = _summary(report, keep and warm_next)
-    if max_iterations is not None and report["status"] == "failed":
+        result = solve_case(problem, case.procedure, params, governor, warm=warm, initial=initial, check=check,
+                            max_iterations=max_iterations)
+        if result.optimal:
+            return _summary(result, keep), result.warm
+        if result.status == "infeasible":  # IPOPT's local certificate, from a feasible neighbour's solution
+            return _summary(result, keep), warm
+    result = solve_case(problem, case.procedure, params, governor, initial=initial, check=check,
+                        starts="all" if warm is None else "profile",
+                        max_iterations=max_iterations if warm is not None else None)
+    summary = _summary(result, keep)
+    if max_iterations is not None and result.status == "failed":
         summary["reason"] = (f"no solution within {max_iterations} IPOPT iterations from either start "
-                             f"({report['solver_status']}): treated as not possible")
-    return summary, (warm_next if report["status"] == "optimal" else warm)
+                             f"({result.solver_status}): treated as not possible")
+    return summary, (result.warm if result.optimal else warm)
 
 
-def _summary(report: dict, warm=None) -> dict:
-    summary = {"status": report["status"], "runway_ft": report["runway_ft"], "iterations": report["iterations"],
-               "max_resimulation_error_ft": report["max_resimulation_error_ft"]}
-    if warm:
-        summary.update(trajectory=report["trajectory"], warm=warm, final_time_s=report["final_time_s"],
-                       failure_point=report["failure_point"], solver_status=report["solver_status"])
+def _summary(result, keep: bool) -> dict:
+    """The curve entry of one solve (JSON-ready); with ``keep`` also its Trajectory and warm start."""
+    summary = {"status": result.status, "runway_ft": result.runway_ft, "iterations": result.iterations,
+               "max_resimulation_error_ft": result.max_resimulation_error_ft}
+    if keep:
+        summary.update(trajectory=result.trajectory, warm=result.warm, final_time_s=result.final_time_s,
+                       failure_point=asdict(result.initial.failure), solver_status=result.solver_status)
     return summary
 
 
@@ -135,7 +136,7 @@ def _cto_chains(cases, climb, ground, params, governor, check, keep, start) -> t
     each is capped at GROUND_CTO_MAX_ITERATIONS: a point not solved within it counts as not possible
     (status ``failed``, the conservative side for the decision), as do the slower points after it.
     """
-    results, warm, start = _climb_chain("cto", cases, climb, params, governor, check, keep, start)
+    results, warm, start = _climb_chain(CTO, cases, climb, params, governor, check, keep, start)
     impossible_below = None
     for i in reversed(ground):  # from lift-off speed downwards
         if impossible_below is not None:  # lifting off slower with less speed and the same power: no better
@@ -143,7 +144,7 @@ def _cto_chains(cases, climb, ground, params, governor, check, keep, start) -> t
             results[i] = {"status": status, "runway_ft": None, "iterations": 0,
                           "reason": f"not possible at {speed:g} kn already"}
             continue
-        results[i], warm = _solve("cto", cases[i], params, governor, warm, check, keep,
+        results[i], warm = _solve(CTO, cases[i], params, governor, warm, check, keep,
                                   max_iterations=GROUND_CTO_MAX_ITERATIONS)
         if results[i]["status"] in ("infeasible", "failed"):
             impossible_below = (cases[i].speed_kn, results[i]["status"])
@@ -151,7 +152,7 @@ def _cto_chains(cases, climb, ground, params, governor, check, keep, start) -> t
 
 
 def _rto_chain(cases, climb, params, governor, check, keep, start) -> tuple[dict, dict | None]:
-    results, _, start = _climb_chain("rto", cases, climb, params, governor, check, keep, start)
+    results, _, start = _climb_chain(RTO, cases, climb, params, governor, check, keep, start)
     return results, start
 
 
@@ -192,7 +193,7 @@ class DecisionAnalysis:
         cases = cases or failure_cases(procedure)
         climb = [i for i, c in enumerate(cases) if c.phase == "climb"]
         ground = [i for i, c in enumerate(cases) if c.phase == "ground"]
-        rto_start, cto_start = (self.chain_starts.get((problem, governor)) for problem in ("rto", "cto"))
+        rto_start, cto_start = (self.chain_starts.get((problem, governor)) for problem in (RTO, CTO))
         if self.jobs > 1:
             if self._rto_process is None:
                 self._rto_process = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn"))
@@ -202,7 +203,7 @@ class DecisionAnalysis:
         else:
             cto, cto_start = _cto_chains(cases, climb, ground, params, governor, check, keep, cto_start)
             rto, rto_start = _rto_chain(cases, climb, params, governor, check, keep, rto_start)
-        self.chain_starts.update({("cto", governor): cto_start, ("rto", governor): rto_start})
+        self.chain_starts.update({(CTO, governor): cto_start, (RTO, governor): rto_start})
         return _entries(cases, procedure, params, cto, rto)
 
     def decision(self, params: Parameters, runway_available_ft: float | None = None, governor: str = "off",
@@ -210,7 +211,7 @@ class DecisionAnalysis:
         started = time.perf_counter()
         curve = self.curve(params, procedure, governor, check=check)
         result = decide(curve, runway_available_ft)
-        solves = sum(1 for e in curve for p in ("cto", "rto") if e[p].get("iterations"))
+        solves = sum(1 for e in curve for p in (CTO, RTO) if e[p].get("iterations"))
         return {**result, "weight_lb": params.weight_lb, "governor": governor, "curve": curve,
                 "solves": solves, "jobs": self.jobs, "wall_time_s": time.perf_counter() - started}
 
@@ -227,7 +228,8 @@ def _entries(cases, procedure, params, cto, rto) -> list[dict]:
     ground = [i for i, c in enumerate(cases) if c.phase == "ground"]
     for i in ground:
         rto[i] = {"status": "optimal", "runway_ft": ground_rto_runway_ft(cases[i], procedure, params),
-                  "iterations": 0, "max_resimulation_error_ft": None, "model": "delay at a, then braking at 0.2 g"}
+                  "iterations": 0, "max_resimulation_error_ft": None,
+                  "model": f"delay at the procedure's acceleration, then braking at {BRAKING_G:g} g"}
     return [{"phase": c.phase, "failure_distance_ft": c.distance_ft, "height_ft": c.height_ft,
              "speed_kn": c.speed_kn, "cto_runway_ft": cto[i]["runway_ft"], "rto_runway_ft": rto[i]["runway_ft"],
              "cto_status": cto[i]["status"], "rto_status": rto[i]["status"], "cto": cto[i], "rto": rto[i]}
@@ -248,8 +250,8 @@ def decide(curve: list[dict], runway_available_ft: float | None = None) -> dict:
     """
     curve = [e for e in curve if e["height_ft"] <= SCREEN_HEIGHT_FT]
     n = len(curve)
-    rto = np.array([_needed(e, "rto") for e in curve])
-    cto = np.array([_needed(e, "cto") for e in curve])
+    rto = np.array([_needed(e, RTO) for e in curve])
+    cto = np.array([_needed(e, CTO) for e in curve])
     required = []
     for k in range(-1, n):  # k = -1: continue after any failure; k = n - 1: reject any
         reject = float(rto[:k + 1].max()) if k >= 0 else 0.0
@@ -258,8 +260,8 @@ def decide(curve: list[dict], runway_available_ft: float | None = None) -> dict:
     best = min(required)
     tdp = None
     if math.isfinite(best):
-        # every TDP within TIE_FT of the least field length does as well: take the most balanced of them
-        window = [k for k, r in zip(range(-1, n), required) if r <= best + TIE_FT and k >= 0]
+        # every TDP within TDP_TIE_FT of the least field length does as well: take the most balanced of them
+        window = [k for k, r in zip(range(-1, n), required) if r <= best + TDP_TIE_FT and k >= 0]
         if window:
             best_k = min(window, key=lambda k: abs(cto[min(k + 1, n - 1)] - rto[k])
                          if np.isfinite(cto[min(k + 1, n - 1)] - rto[k]) else math.inf)

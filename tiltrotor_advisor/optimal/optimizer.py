@@ -1,8 +1,9 @@
-"""Minimum-runway continued (CTO) and rejected (RTO) takeoff after one engine failure.
+"""The NLP of a continued (CTO) or rejected (RTO) takeoff, and IPOPT on it.
 
-The problems read as the paper states them (MODEL.md sections 7-10); how
-the ODE is discretised lives in transcription.py.  A solver is built once per
-(problem, transcription, mesh); the start of the optimisation, the weight and
+What is optimised is problems.py (MODEL.md sections 8-9); how the ODE is
+discretised is transcription.py; here the two meet, with the path constraints
+(31)-(33) and the governor band (section 10) as bounds.  A solver is built once
+per (problem, transcription, mesh); the start of the optimisation, the weight and
 every model parameter enter as NLP parameters and the governor and rate
 limits as bounds, so a sweep or an on-line re-plan never rebuilds it.
 """
@@ -11,29 +12,25 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 
-from .composite_nlp import CompositeNlp
-from ..model.units import GRAVITY_FT_S2, HP_TO_FT_LB_S, KNOT_TO_FT_S
 from ..model.parameters import Parameters
+from ..model.states import ROTOR_SPEED
+from ..model.trajectory import Trajectory
+from ..model.units import HP_TO_FT_LB_S, KNOT_TO_FT_S
+from ..takeoff.pilot_delay import InitialCondition
+from ..takeoff.rules import PROBLEMS, ROTOR_SPEED_RATIO, check_governor
+from .composite_nlp import CompositeNlp
+from .ode import (AUGMENTED, N_STATES, SCALE, SECONDS_PER_TAU, TakeoffOde, ctbar_from_thrust, ctbar_per_ct,
+                  takeoff_ode, thrust_from_ctbar)
+from .problems import RADIUS_FT, STATEMENTS, EndPoint, terminal_report
 from .resimulation import resimulate
-from ..takeoff.procedure import InitialCondition
-from .transcription import (AUGMENTED, N_STATES, SCALE, SECONDS_PER_TAU, ctbar_per_ct, make_transcription,
-                            TakeoffOde, takeoff_ode, thrust_from_ctbar)
+from .transcription import make_transcription
 
-KINDS = ("cto", "rto")
-GOVERNOR_BOUNDS = {"off": (0.78, 1.10), "on": (0.998, 1.002)}  # Omega / Omega0 after the delay (section 10)
-CTO_HEIGHT_FT = 35.0  # (35)
-CTO_CLIMB_RATE_FPM = 100.0  # (36)
-RTO_TOUCHDOWN_SPEED_FT_S = 100.0  # (44)
-RTO_SINK_RATE_FT_S = 10.0  # (45)
-RTO_PITCH_DEG = (-5.0, 10.0)  # (46)
-RTO_NACELLE_MIN_DEG = 60.0  # (47)
-BRAKING_G = 0.2  # (42)
 FINAL_TIME_RANGE_S = (0.5, 40.0)
 # How far IPOPT moves a warm start off its active bounds.  A neighbour's solution sits on them, and a
 # tighter push (1e-9) made the first steps too short to use: 12-16 instead of 10-11 iterations for a
@@ -47,95 +44,36 @@ WARM_START_TOLERANCE = 1e-7
 # MUMPS scaling (the variables are scaled already, MODEL.md section 5) factorise in about 60 % of the default's
 # time, with the same iterates (docs/benchmarks.md).
 MUMPS_OPTIONS = {"ipopt.mumps_pivot_order": 6, "ipopt.mumps_permuting_scaling": 0, "ipopt.mumps_scaling": 0}
-VELOCITY_FT_S = SCALE[1]  # scales of the terminal constraints: MODEL.md section 5
-RADIUS_FT = SCALE[5]
-OMEGA0_NOMINAL = SCALE[4]
-
-
-class EndPoint:
-    """Physical quantities at t_f, named as in the paper."""
-
-    def __init__(self, state, rate):
-        self.w, self.u, self.theta, self.q, self.omega, self.h, self.x = (state[i] for i in range(7))
-        self.ctbar, self.sbar, self.nacelle = state[7], state[8], state[9]
-        self.w_dot, self.u_dot, _, self.q_dot, self.omega_dot, self.h_dot, self.x_dot = (rate[i] for i in range(7))
-
-
-@dataclass
-class Requirement:
-    """low <= expression / scale <= high: a terminal constraint with the equation it states."""
-
-    expression: object
-    low: float
-    high: float
-    scale: float
-    equation: str
-    name: str
-
-
-def continued_takeoff(end: EndPoint):
-    """Eqs. (34)-(41): least distance to a sustainable one-engine climb at 35 ft."""
-    objective = end.x  # (34)
-    return objective, [
-        Requirement(end.h, CTO_HEIGHT_FT, math.inf, RADIUS_FT, "(35)", "height_ft"),
-        Requirement(end.h_dot, CTO_CLIMB_RATE_FPM / 60.0, math.inf, VELOCITY_FT_S, "(36)", "climb_rate_ft_s"),
-        Requirement(end.w_dot, 0.0, 0.0, GRAVITY_FT_S2, "(37)", "w_dot_ft_s2"),
-        Requirement(end.u_dot, 0.0, 0.0, GRAVITY_FT_S2, "(38)", "u_dot_ft_s2"),
-        Requirement(end.q, 0.0, 0.0, 1.0, "(39)", "pitch_rate_rad_s"),
-        Requirement(end.q_dot, 0.0, 0.0, 1.0, "(40)", "q_dot_rad_s2"),
-        Requirement(end.omega_dot, 0.0, math.inf, 1.0, "(41)", "omega_dot_rad_s2"),
-    ]
-
-
-def rejected_takeoff(end: EndPoint):
-    """Eqs. (42)-(47): touch down in the least distance including the braking run."""
-    objective = end.x + end.x_dot ** 2 / (2 * BRAKING_G * GRAVITY_FT_S2)  # (42)
-    return objective, [
-        Requirement(end.h, 0.0, 0.0, RADIUS_FT, "(43)", "height_ft"),
-        Requirement(end.x_dot, -math.inf, RTO_TOUCHDOWN_SPEED_FT_S, VELOCITY_FT_S, "(44)", "touchdown_speed_ft_s"),
-        Requirement(-end.h_dot, -math.inf, RTO_SINK_RATE_FT_S, VELOCITY_FT_S, "(45)", "sink_rate_ft_s"),
-        Requirement(end.theta, math.radians(RTO_PITCH_DEG[0]), math.radians(RTO_PITCH_DEG[1]), 1.0, "(46)",
-                    "pitch_rad"),
-        Requirement(end.nacelle, math.radians(RTO_NACELLE_MIN_DEG), math.inf, 1.0, "(47)", "nacelle_rad"),
-    ]
-
-
-PROBLEMS = {"cto": continued_takeoff, "rto": rejected_takeoff}
-
-
 @dataclass
 class Solution:
-    case: str
+    problem: str  # cto or rto
     status: str  # optimal, infeasible, failed
     solver_status: str
-    runway_ft: float
+    runway_ft: float  # the objective at IPOPT's last point: an answer only when status is optimal
     final_time_s: float
     solve_time_s: float
     iterations: int
     terminal: dict
-    trajectory: dict
+    trajectory: Trajectory
     max_resimulation_error_ft: float = math.nan
     resimulation: dict = field(default_factory=dict)
-
-    def as_dict(self) -> dict:
-        return asdict(self)
 
 
 class TakeoffOptimizer:
     """One NLP for one problem on one mesh; solve() takes everything else."""
 
-    def __init__(self, kind: str, transcription: str = "radau", intervals: int | None = None):
-        if kind not in KINDS:
-            raise ValueError(f"problem {kind!r} is not one of {', '.join(KINDS)}")
+    def __init__(self, problem: str, transcription: str = "radau", intervals: int | None = None):
+        if problem not in PROBLEMS:
+            raise ValueError(f"problem {problem!r} is not one of {', '.join(PROBLEMS)}")
         started = time.perf_counter()
-        self.kind = kind
+        self.problem = problem
         self.transcription = make_transcription(transcription, intervals)
         n_p = TakeoffOde.N_PROBLEM_PARAMETERS
         self.initial_bar = ca.MX.sym("initial", AUGMENTED)
         self.P = ca.MX.sym("P", n_p)
         disc = self.transcription.build(self.initial_bar, self.P)
         end = EndPoint(disc.final_state, disc.final_rate)
-        objective, requirements = PROBLEMS[kind](end)
+        objective, requirements = STATEMENTS[problem](end)
         self.requirements = requirements
         self.blocks = disc.variables
         w = ca.vertcat(*[ca.vec(v) for v, _ in self.blocks])
@@ -151,7 +89,7 @@ class TakeoffOptimizer:
                    **MUMPS_OPTIONS,
                    "no_nlp_grad": True,  # would differentiate the compiled functions, which have no derivatives
                    **composite.options}
-        self.solver = ca.nlpsol(f"{kind}_{transcription}", "ipopt", nlp, options)
+        self.solver = ca.nlpsol(f"{problem}_{transcription}", "ipopt", nlp, options)
         self._nlp, self._options = nlp, options
         self._warm_solver = None
         self._limited_solvers: dict = {}
@@ -171,7 +109,7 @@ class TakeoffOptimizer:
                        "ipopt.warm_start_slack_bound_push": push, "ipopt.warm_start_slack_bound_frac": push,
                        "ipopt.warm_start_mult_bound_push": push}
             self._warm_options = options
-            self._warm_solver = ca.nlpsol(f"{self.kind}_{self.transcription.name}_warm", "ipopt", self._nlp,
+            self._warm_solver = ca.nlpsol(f"{self.problem}_{self.transcription.name}_warm", "ipopt", self._nlp,
                                           options)
         return self._warm_solver
 
@@ -188,7 +126,7 @@ class TakeoffOptimizer:
     # --- bounds -------------------------------------------------------------
     def _state_bounds(self, params: Parameters, governor: str) -> tuple[np.ndarray, np.ndarray]:
         inf = math.inf
-        omega_low, omega_high = GOVERNOR_BOUNDS[governor]
+        omega_low, omega_high = ROTOR_SPEED_RATIO[governor]
         ct_scale = ctbar_per_ct(params) * params.solidity
         low = np.array([-inf, -inf, math.radians(params.pitch_min_deg), -inf, omega_low * params.rotor_speed_rad_s,
                         0.0, -inf, params.ct_min_over_sigma * ct_scale, -1.0, math.radians(params.nacelle_min_deg)])
@@ -206,17 +144,13 @@ class TakeoffOptimizer:
         state_low, state_high = self._state_bounds(params, governor)
         rates = self.rate_limits(params, rate_limit_scale)
         lows, highs = [], []
-        for symbol, kind in self.blocks:
+        for symbol, role in self.blocks:
             columns = symbol.shape[1]
-            if kind == "state":
-                low, high = state_low, state_high
-            elif kind == "state7":
+            if role == "states":
                 low, high = state_low[:N_STATES], state_high[:N_STATES]
-            elif kind == "control":
+            elif role == "controls":
                 low, high = state_low[N_STATES:], state_high[N_STATES:]
-            elif kind == "rate":
-                low, high = -rates, rates
-            else:
+            else:  # the final time
                 low, high = np.array([FINAL_TIME_RANGE_S[0]]), np.array([FINAL_TIME_RANGE_S[1]])
                 low, high = low / SECONDS_PER_TAU, high / SECONDS_PER_TAU
             lows.append(np.tile(low, columns))
@@ -240,9 +174,9 @@ class TakeoffOptimizer:
         rotor first stores energy (speed up) and then spends it (speed down).
         """
         y0 = initial_bar * SCALE
-        kind = self.kind
+        continued = self.problem == "cto"
 
-        t_f, final_speed = (6.0, y0[1] + 15.0) if kind == "cto" else (5.0, 15.0)
+        t_f, final_speed = (6.0, y0[1] + 15.0) if continued else (5.0, 15.0)
 
         def profile(s):
             s = np.asarray(s, dtype=float)
@@ -251,7 +185,7 @@ class TakeoffOptimizer:
             y[1] = y0[1] + (final_speed - y0[1]) * s
             y[3] = y0[3] * (1 - s)
             y[6] = y0[6] + t_f * (y0[1] * s + (final_speed - y0[1]) * s ** 2 / 2)  # integral of the speed
-            if kind == "cto":
+            if continued:
                 y[2] = y0[2] * (1 - s) + 0.05 * s
                 y[5] = y0[5] + (40.0 - y0[5]) * s ** 2
                 y[9] = y0[9] - math.radians(10) * s
@@ -307,8 +241,7 @@ class TakeoffOptimizer:
 
         With ``check`` the optimal controls are re-flown by an adaptive integrator (resimulation.py).
         """
-        if governor not in GOVERNOR_BOUNDS:
-            raise ValueError(f"governor {governor!r} is not one of {', '.join(GOVERNOR_BOUNDS)}")
+        check_governor(governor)
         arguments = self.nlp_inputs(initial, params, governor, rate_limit_scale,
                                     with_guess=warm is None and guess is None)
         parameters = arguments["p"]
@@ -343,24 +276,12 @@ class TakeoffOptimizer:
     def _solution(self, w, parameters, params, status, stats, solve_time) -> Solution:
         objective, t_f, _, final_state, final_rate = (np.array(v).ravel() for v in self.report(w, parameters))
         end = EndPoint(final_state, final_rate)
-        if self.kind == "cto":
-            terminal_report = {"height_ft": end.h, "climb_rate_fpm": end.h_dot * 60.0, "w_dot_ft_s2": end.w_dot,
-                               "u_dot_ft_s2": end.u_dot, "pitch_rate_deg_s": math.degrees(end.q),
-                               "q_dot_deg_s2": math.degrees(end.q_dot), "omega_dot_rad_s2": end.omega_dot,
-                               "pitch_deg": math.degrees(end.theta), "nacelle_deg": math.degrees(end.nacelle),
-                               "airspeed_kn": math.hypot(end.u, end.w) / KNOT_TO_FT_S}
-        else:
-            terminal_report = {"height_ft": end.h, "touchdown_speed_ft_s": end.x_dot, "sink_rate_ft_s": -end.h_dot,
-                               "pitch_deg": math.degrees(end.theta), "nacelle_deg": math.degrees(end.nacelle),
-                               "touchdown_distance_ft": end.x, "braking_distance_ft":
-                                   end.x_dot ** 2 / (2 * BRAKING_G * GRAVITY_FT_S2)}
-        terminal_report["rotor_speed_ratio"] = end.omega / params.rotor_speed_rad_s
-        values = self.unpack(w)
-        trajectory = self._trajectory(values, parameters, float(t_f[0]), params)
-        return Solution(self.kind, status, stats["return_status"], float(objective[0]), float(t_f[0]), solve_time,
-                        int(stats["iter_count"]), terminal_report, trajectory)
+        trajectory = self._trajectory(self.unpack(w), parameters, float(t_f[0]), params)
+        return Solution(self.problem, status, stats["return_status"], float(objective[0]), float(t_f[0]),
+                        solve_time, int(stats["iter_count"]), terminal_report(self.problem, end,
+                                                                              params.rotor_speed_rad_s), trajectory)
 
-    def _trajectory(self, values, parameters, t_f, params) -> dict:
+    def _trajectory(self, values, parameters, t_f, params) -> Trajectory:
         fractions, y_bar = self.transcription.trajectory_bar(parameters[:AUGMENTED], values)
         y = y_bar * SCALE[:, None]
         taus = fractions * t_f / SECONDS_PER_TAU
@@ -368,29 +289,22 @@ class TakeoffOptimizer:
         P = parameters[AUGMENTED:]
         outputs = np.array(f.map(len(taus))(y_bar[:N_STATES], y_bar[N_STATES:], taus,
                                              np.repeat(P[:, None], len(taus), axis=1))[2])
-        thrust = thrust_from_ctbar(y[7], y[4], params)
-        return {
-            "time_s": (fractions * t_f).tolist(),
-            "w_ft_s": y[0].tolist(), "u_ft_s": y[1].tolist(), "theta_deg": np.degrees(y[2]).tolist(),
-            "q_deg_s": np.degrees(y[3]).tolist(), "omega_rad_s": y[4].tolist(), "h_ft": y[5].tolist(),
-            "x_ft": y[6].tolist(),
-            "thrust_lb": thrust.tolist(), "thrust_coefficient": outputs[2].tolist(),
-            "stick_in": (y[8] * params.stick_max_in).tolist(), "nacelle_deg": np.degrees(y[9]).tolist(),
-            "airspeed_kn": (np.hypot(y[0], y[1]) / KNOT_TO_FT_S).tolist(),
-            "power_required_hp": (outputs[0] / HP_TO_FT_LB_S).tolist(),
-            "power_available_hp": (outputs[1] / HP_TO_FT_LB_S).tolist(),
-        }
+        thrust = thrust_from_ctbar(y[N_STATES], y[ROTOR_SPEED], params)
+        controls = np.array([thrust, y[N_STATES + 1] * params.stick_max_in, y[N_STATES + 2]])
+        return Trajectory.from_model(fractions * t_f, y[:N_STATES], controls,
+                                     thrust_coefficient=outputs[2], airspeed_kn=np.hypot(y[0], y[1]) / KNOT_TO_FT_S,
+                                     power_required_hp=outputs[0] / HP_TO_FT_LB_S,
+                                     power_available_hp=outputs[1] / HP_TO_FT_LB_S)
 
 
 def augmented_initial(initial: InitialCondition, params: Parameters) -> np.ndarray:
     """Physical augmented state [states, CTbar, sbar, nacelle] at the start of the optimisation."""
     state = np.asarray(initial.state, dtype=float)
     thrust, stick, nacelle = initial.control
-    ct = thrust / (params.air_density * params.disc_area_ft2 * (state[4] * params.rotor_radius_ft) ** 2)
-    return np.r_[state, ct * ctbar_per_ct(params), stick / params.stick_max_in, nacelle]
+    return np.r_[state, ctbar_from_thrust(thrust, state[ROTOR_SPEED], params), stick / params.stick_max_in, nacelle]
 
 
 @lru_cache(maxsize=None)
-def optimizer(kind: str, transcription: str = "radau", intervals: int | None = None) -> TakeoffOptimizer:
+def optimizer(problem: str, transcription: str = "radau", intervals: int | None = None) -> TakeoffOptimizer:
     """Process-wide cache: each NLP is built once."""
-    return TakeoffOptimizer(kind, transcription, intervals)
+    return TakeoffOptimizer(problem, transcription, intervals)

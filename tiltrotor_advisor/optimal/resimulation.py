@@ -14,7 +14,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from .transcription import AUGMENTED, N_STATES, SCALE, TakeoffOde, takeoff_ode
+from .ode import AUGMENTED, N_STATES, SCALE, TakeoffOde, takeoff_ode
 
 
 @lru_cache(maxsize=None)

@@ -1,12 +1,4 @@
-"""How the takeoff ODE is discretised, kept apart from what is optimised (optimal_takeoff.py).
-
-The ODE is the model of dynamics.py in scaled quantities: time is
-tau = 0.01 Omega0 t and the variables are scaled as in MODEL.md section 5
-(w, u by Omega0 R / 100, q by Omega0 / 100, Omega by Omega0, h and x by R;
-the controls as CTbar, sbar and the nacelle angle), with the nominal Omega0
-and R as fixed numbers.  The ``rates`` form carries the three controls as
-states driven by their rates (the re-simulation flies it); the transcriptions
-use the ``values`` form, the controls given.
+"""How the takeoff ODE (ode.py) is discretised, kept apart from what is optimised (problems.py).
 
 Two transcriptions give the same pieces to the problem:
 
@@ -22,162 +14,23 @@ Two transcriptions give the same pieces to the problem:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from functools import cached_property
 
 import casadi as ca
 import numpy as np
 
-from ..model.dynamics import equations_of_motion, model
-from ..model import compiled
-from .composite_nlp import Evaluation, Pointwise
-from ..model.expansion import DIRECT, Expanded, Recording
-from ..model.parameters import Parameters
-from ..model.rotor import power_available
+from .ode import N_CONTROLS, N_STATES, SCALE, SECONDS_PER_TAU, takeoff_ode
 
-N_STATES, N_CONTROLS = 7, 3
-AUGMENTED = N_STATES + N_CONTROLS  # w u theta q Omega h x | CTbar sbar nacelle
 TRANSCRIPTIONS = ("radau", "paper")
 DEFAULT_INTERVALS = {"radau": 20, "paper": 20}
-
-_NOMINAL = Parameters()
-OMEGA0 = _NOMINAL.rotor_speed_rad_s
-RADIUS = _NOMINAL.rotor_radius_ft
-SECONDS_PER_TAU = 100.0 / OMEGA0
-SCALE = np.array([OMEGA0 * RADIUS / 100, OMEGA0 * RADIUS / 100, 1.0, OMEGA0 / 100, OMEGA0, RADIUS, RADIUS,
-                  1.0, 1.0, 1.0])
-
-
-def ctbar_per_ct(p) -> object:
-    """CTbar / C_T = 1e4 (2 rho pi R^3 / m), MODEL.md section 5."""
-    return 1e4 * 2 * p.air_density * np.pi * p.rotor_radius_ft ** 3 / p.mass_slug
-
-
-def thrust_from_ctbar(ctbar, rotor_speed, p):
-    """Thrust of one rotor (lb) for a CTbar at the current rotor speed."""
-    return ctbar / ctbar_per_ct(p) * p.air_density * p.disc_area_ft2 * (rotor_speed * p.rotor_radius_ft) ** 2
-
-
-class TakeoffOde:
-    """The augmented ODE as CasADi Functions of scaled quantities.
-
-    ``rates``: (y_bar[10], rates_bar[3], tau, P) -> dy_bar/dtau[10], dx/dt[7], outputs
-    ``values``: (x_bar[7], controls[3], tau, P) -> dx_bar/dtau[7], dx/dt[7], outputs
-    with P = [time since failure at tau = 0 (s), power before failure (hp), model parameters]
-    and outputs = [power required (ft lb/s), power available, C_T, induced velocity].
-    ``evaluation`` is what the transcriptions use: the same ODE at many points,
-    differentiated point by point (composite_nlp.py, expansion.py).
-    """
-
-    N_PROBLEM_PARAMETERS = 2 + len(fields(Parameters))
-
-    def __init__(self):
-        self._pointwise = {}
-
-    @cached_property
-    def _symbols(self):
-        """The model graph and the symbols of its inputs (built on first use: about a second)."""
-        m = model()
-        P = ca.vertcat(ca.SX.sym("t0"), ca.SX.sym("p_before_hp"), m.parameter_vector)
-        inputs = {"rates": (ca.SX.sym("y", AUGMENTED), ca.SX.sym("r", N_CONTROLS)),
-                  "values": (ca.SX.sym("x", N_STATES), ca.SX.sym("c", N_CONTROLS))}
-        return m.parameters, P, inputs, ca.SX.sym("tau")
-
-    @cached_property
-    def rates(self) -> ca.Function:
-        return self._function("rates", DIRECT)
-
-    @cached_property
-    def values(self) -> ca.Function:
-        return self._function("values", DIRECT)
-
-    def _expressions(self, kind: str, evaluation):
-        p, P, inputs, tau = self._symbols
-        state_bar, second = inputs[kind]
-        controls = state_bar[N_STATES:] if kind == "rates" else second
-        x = state_bar[:N_STATES] * SCALE[:N_STATES]
-        t_since_failure = P[0] + tau * SECONDS_PER_TAU
-        p_available = power_available(t_since_failure, P[1], p)
-        physical_control = ca.vertcat(thrust_from_ctbar(controls[0], x[4], p), controls[1] * p.stick_max_in,
-                                      controls[2])
-        motion = equations_of_motion(x, physical_control, p_available, p, evaluation=evaluation)
-        dx_dt = motion.derivative
-        d_bar = dx_dt * SECONDS_PER_TAU / SCALE[:N_STATES]
-        if kind == "rates":
-            d_bar = ca.vertcat(d_bar, second)
-        outputs = ca.vertcat(motion.outputs["power_required"], p_available, motion.outputs["thrust_coefficient"],
-                             motion.outputs["induced_velocity"])
-        return [d_bar, dx_dt, outputs]
-
-    def _function(self, kind: str, evaluation, name: str | None = None):
-        _, P, inputs, tau = self._symbols
-        state_bar, second = inputs[kind]
-        return ca.Function(name or f"ode_{kind}", [state_bar, second, tau, P], self._expressions(kind, evaluation),
-                           ["y", "c", "tau", "p"], ["dy", "dx_dt", "out"])
-
-    def pointwise(self, kind: str) -> Pointwise:
-        """The ODE at one point z = [state, second input, tau] for composite_nlp.py, compiled (compiled.py).
-
-        Its output is [dy (scaled), dx/dt (physical)]; the Jacobian and Hessian
-        come from the second pass of expansion.py about the point the first records.
-        """
-        return self._library(kind)[0]
-
-    def evaluator(self, kind: str) -> ca.Function:
-        """``rates`` or ``values`` compiled (no derivatives): for reports, not for integrators."""
-        return self._library(kind)[1]
-
-    def _library(self, kind: str) -> tuple:
-        if kind not in self._pointwise:
-            names = [f"ode_{kind}_{part}" for part in ("value", "first", "jacobian", "hessian")]
-            functions = compiled.library(f"ode_{kind}", names + [f"ode_{kind}_evaluator"],
-                                         lambda: self._pointwise_sx(kind, names)
-                                         + [self._function(kind, DIRECT, f"ode_{kind}_evaluator")],
-                                         memoized=(names[1],))  # the first pass: Jacobian, then Hessian
-            self._pointwise[kind] = (Pointwise(*functions[:4]), functions[4])
-        return self._pointwise[kind]
-
-    def _pointwise_sx(self, kind: str, names: list[str]) -> list[ca.Function]:
-        _, P, inputs, tau = self._symbols
-        state_bar, second = inputs[kind]
-        z = ca.vertcat(state_bar, second, tau)
-        recording = Recording()
-        first = ca.vertcat(*self._expressions(kind, recording)[:2])
-        point = ca.SX.sym("point", recording.point().numel())
-        expanded = Expanded(point)
-        e = ca.vertcat(*self._expressions(kind, expanded)[:2])
-        expanded.check_complete()
-        nu = ca.SX.sym("nu", e.numel())
-        # in the derivatives common subexpressions are merged (the same operations on the same operands, so the
-        # same numbers): 28 % fewer instructions in the Jacobian, 15 % in the Hessian.  The first pass is left as
-        # it is: merged it had 15 % fewer instructions but was no faster when timed (docs/benchmarks.md)
-        return [ca.Function(names[0], [z, P], [ca.vertcat(*self._expressions(kind, DIRECT)[:2])]),
-                ca.Function(names[1], [z, P], [first, recording.point()]),
-                ca.Function(names[2], [z, P, point], ca.cse([ca.jacobian(e, z)])),
-                ca.Function(names[3], [z, P, point, nu], ca.cse([ca.hessian(ca.dot(nu, e), z)[0]]))]
-
-    def evaluation(self, kind: str, name: str, state, second, tau, P) -> tuple:
-        """(Evaluation, dy, dx_dt): the ODE at the columns of (state, second, tau) as composite_nlp sees it."""
-        ev = Evaluation(self.pointwise(kind), ca.vertcat(state, second, tau), P, name)
-        n_y = int(state.shape[0])
-        return ev, ev.outputs[:n_y, :], ev.outputs[n_y:, :]
-
-
-_ODE: TakeoffOde | None = None
-
-
-def takeoff_ode() -> TakeoffOde:
-    global _ODE
-    if _ODE is None:
-        _ODE = TakeoffOde()
-    return _ODE
 
 
 @dataclass
 class Discretisation:
     """What a transcription hands to the problem."""
 
-    variables: list  # (MX symbol, kind) with kind in "state", "rate", "control", "time"
+    variables: list  # (MX symbol, role) with role "states", "controls" or "final time"
     equalities: ca.MX  # = 0
     rate_constraints: ca.MX  # bounded by the rate limits (empty for radau: rates are variables)
     final_state: ca.MX  # physical augmented state at t_f (10)
@@ -225,7 +78,7 @@ class RadauTranscription:
         ode_at_end, _, dx_dt_end = takeoff_ode().evaluation("values", "ode_at_final_point", X[:, -1], U[:, -1],
                                                             tau_f, P)
         final = ca.vertcat(X[:, -1], U[:, -1]) * SCALE
-        return Discretisation([(X, "state7"), (U, "control"), (tau_f, "time")], equalities,
+        return Discretisation([(X, "states"), (U, "controls"), (tau_f, "final time")], equalities,
                               rate_constraints, final, dx_dt_end, tau_f * SECONDS_PER_TAU,
                               [ode_at_points, ode_at_end])
 
@@ -306,7 +159,7 @@ class PaperTranscription:
         rate_constraints = ca.vec((U - previous) / h)  # rows cycle CTbar, sbar, nacelle
         ode_at_end, _, dx_dt_end = ode.evaluation("values", "ode_at_final_node", X[:, -1], U[:, -1], tau_f, P)
         final = ca.vertcat(X[:, -1], U[:, -1]) * SCALE
-        return Discretisation([(X, "state7"), (U, "control"), (tau_f, "time")], equalities, rate_constraints,
+        return Discretisation([(X, "states"), (U, "controls"), (tau_f, "final time")], equalities, rate_constraints,
                               final, dx_dt_end, tau_f * SECONDS_PER_TAU, [ode_at_mids, ode_at_end])
 
     def guess(self, profile, tau_f: float) -> list:

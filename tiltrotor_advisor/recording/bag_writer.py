@@ -41,6 +41,9 @@ from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, Metad
 from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 
+from ..output import fsync_directory, write_atomically
+from .errors import BagError, BagWriteError
+
 try:
     import zstandard
 except ImportError:  # then the mcap library writes no zstd either
@@ -61,14 +64,6 @@ PRIMITIVE_TYPES = frozenset({
     "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
     "int32", "uint32", "int64", "uint64", "string", "wstring",
 })
-
-
-class BagError(RuntimeError):
-    """A bag cannot be created, written or recovered; the message names the path and the cause."""
-
-
-class BagWriteError(BagError):
-    """Writing failed while recording: recording stopped, the finished chunks are kept."""
 
 
 # --- message definitions ------------------------------------------------------------------
@@ -264,30 +259,6 @@ def _bag_information(file_name, topics, tally, ros_distro):
     }
 
 
-def _fsync_directory(path):
-    fd = os.open(path, os.O_RDONLY | os.O_DIRECTORY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def _write_atomically(path, text):
-    """Replace `path` by `text` so that a reader (or a crash) sees the old file or the new, never a mix."""
-    fd, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.fchmod(fd, 0o644)  # mkstemp's 0600 would hide the bag's metadata from other users
-        with os.fdopen(fd, "w") as out:
-            out.write(text)
-            out.flush()
-            os.fsync(out.fileno())
-        os.replace(temporary, path)
-    except BaseException:
-        Path(temporary).unlink(missing_ok=True)
-        raise
-    _fsync_directory(path.parent)
-
-
 @dataclass(frozen=True)
 class BagSummary:
     bag_dir: Path
@@ -372,7 +343,7 @@ class BagWriter:
             self._mcap.start(profile="ros2", library=LIBRARY)
             self._mcap.add_metadata("rosbag2", {"serialized_metadata": self._serialized_metadata()})
             self._commit()
-            _fsync_directory(self.bag_dir)
+            fsync_directory(self.bag_dir)
         except OSError as error:
             os.close(self._file.fd)
             raise BagError(f"cannot write the new bag {self.mcap_path}: {error}") from error
@@ -461,7 +432,7 @@ class BagWriter:
             self._chunk_count += 1
             self._durable.merge(self._pending)
             self._pending = _Tally()
-        _write_atomically(self.metadata_path, self._metadata_yaml())
+        write_atomically(self.metadata_path, self._metadata_yaml(), durable=True)
 
     def _fail(self, error):
         """Cut the file back to its last finished chunk, count what it holds, and stop."""
@@ -475,7 +446,7 @@ class BagWriter:
         finally:
             os.close(self._file.fd)
         try:
-            _write_atomically(self.metadata_path, self._metadata_yaml())
+            write_atomically(self.metadata_path, self._metadata_yaml(), durable=True)
             metadata_note = f"{self.metadata_path} counts them"
         except OSError as metadata_error:
             metadata_note = f"{self.metadata_path} could not be updated ({metadata_error.strerror})"
@@ -588,7 +559,7 @@ def recover_bag(bag_dir, *, keep_original=True):
 
     if readable.complete:
         information = _bag_information(path.name, topics, tally, ros_distro)
-        _write_atomically(bag_dir / "metadata.yaml", _dump_yaml({"rosbag2_bagfile_information": information}))
+        write_atomically(bag_dir / "metadata.yaml", _dump_yaml({"rosbag2_bagfile_information": information}), durable=True)
         return BagSummary(bag_dir, tally.message_count, dict(tally.counts), tally.duration_ns, 0, True)
 
     work = Path(tempfile.mkdtemp(dir=bag_dir.parent, prefix=f".{bag_dir.name}.recover-"))
@@ -610,7 +581,7 @@ def recover_bag(bag_dir, *, keep_original=True):
             os.replace(path, path.with_name(path.name + ".truncated"))
         os.replace(rebuilt.mcap_path, path)
         os.replace(rebuilt.metadata_path, bag_dir / "metadata.yaml")
-        _fsync_directory(bag_dir)
+        fsync_directory(bag_dir)
     finally:
         shutil.rmtree(work, ignore_errors=True)
     return BagSummary(bag_dir, summary.message_count, summary.topic_message_counts, summary.duration_ns,

@@ -1,30 +1,25 @@
-"""The short-takeoff procedure up to the start of the optimisation (MODEL.md section 6).
+"""The short-takeoff procedure of MODEL.md section 6 and where it has the aircraft when.
 
-Ground run at a fixed nacelle angle with constant acceleration a to the
-lift-off speed V_L, then a climb at constant flight-path angle gamma_0 with
-the same acceleration along the path, until the engine fails at height h_0.
-The state at the failure is the augmented trim there.  Then the pilot delay:
-stick and nacelle frozen, the governor law (48) holding rotor speed by
-thrust while the power decays by (18), integrated by IDAS (adaptive, thrust
-as the algebraic variable).  Its end state, and its controls, start the
-optimal control problem.
+Ground run at a fixed nacelle angle with constant acceleration a to the lift-off speed V_L, then a climb
+at constant flight-path angle gamma_0 with the same acceleration along the path.  ``Kinematics`` gives
+distance, height and speed against time from brake release and back; ``failure_point`` where the engine
+fails at height h_0.  A failure on the ground roll that is rejected is ``GroundRejection``: the pilot delay
+at the procedure's acceleration (an upper bound: the power decays during it), then braking at a_b to a
+stop, as eq. (42) brakes after touchdown.  The decision analysis counts its runway, the advisor publishes
+its trajectory and the simulator flies it: one model of it, here.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
-from functools import lru_cache
+from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 
-from ..model import compiled
-from ..model.dynamics import equations_of_motion, model
-from ..model.units import GRAVITY_FT_S2, KNOT_TO_FT_S
 from ..model.parameters import ParameterError, Parameters
-from ..model.rotor import power_available
-from ..model.trim import TrimError, trim
+from ..model.trajectory import Trajectory
+from ..model.units import GRAVITY_FT_S2, KNOT_TO_FT_S
+from .rules import BRAKING_G, braking_distance_ft
 
 
 @dataclass(frozen=True)
@@ -49,129 +44,127 @@ class TakeoffProcedure:
         return self
 
 
-@dataclass
-class FailurePoint:
-    distance_ft: float
-    height_ft: float
-    speed_kn: float
-    time_s: float  # from brake release
-    flight_path_angle_deg: float
-    power_before_failure_hp: float
+class Kinematics:
+    """The procedure's distance, height and speed against time from brake release (s, ft, ft/s), and back."""
 
+    def __init__(self, procedure: TakeoffProcedure):
+        self.acceleration = procedure.acceleration_g * GRAVITY_FT_S2
+        self.climb_angle = math.radians(procedure.climb_angle_deg)
+        self.liftoff_speed = procedure.liftoff_speed_kn * KNOT_TO_FT_S
+        self.liftoff_time_s = self.liftoff_speed / self.acceleration
+        self.ground_run_ft = self.liftoff_speed ** 2 / (2 * self.acceleration)
 
-@dataclass
-class InitialCondition:
-    """Where the optimisation starts: after the pilot delay."""
+    def speed(self, t: float) -> float:
+        return self.acceleration * t
 
-    state: list  # STATE_NAMES
-    control: list  # thrust lb, stick in, nacelle rad
-    time_since_failure_s: float
-    failure: FailurePoint
-    delay_history: dict = field(default_factory=dict)  # time, states and thrust through the delay
+    def _climb_path(self, t: float) -> float:
+        tau = t - self.liftoff_time_s
+        return self.liftoff_speed * tau + 0.5 * self.acceleration * tau * tau
 
-    def as_dict(self) -> dict:
-        return asdict(self)
+    def height(self, t: float) -> float:
+        return 0.0 if t < self.liftoff_time_s else self._climb_path(t) * math.sin(self.climb_angle)
+
+    def distance(self, t: float) -> float:
+        if t < self.liftoff_time_s:
+            return 0.5 * self.acceleration * t * t
+        return self.ground_run_ft + self._climb_path(t) * math.cos(self.climb_angle)
+
+    def ground_distance_at_speed(self, speed_ft_s: float) -> float:
+        """Where the ground roll reaches a speed below V_L."""
+        return speed_ft_s * speed_ft_s / (2 * self.acceleration)
+
+    def speed_along_climb(self, path_ft: float) -> float:
+        return math.sqrt(self.liftoff_speed ** 2 + 2 * self.acceleration * path_ft)
+
+    def _time_along_climb(self, path_ft: float) -> float:
+        v, a = self.liftoff_speed, self.acceleration
+        return self.liftoff_time_s + (math.sqrt(v * v + 2 * a * path_ft) - v) / a
+
+    def time_at_height(self, height_ft: float) -> float:
+        return self._time_along_climb(height_ft / math.sin(self.climb_angle))
+
+    def time_at_distance(self, distance_ft: float) -> float:
+        if distance_ft < self.ground_run_ft:
+            return math.sqrt(2 * distance_ft / self.acceleration)
+        return self._time_along_climb((distance_ft - self.ground_run_ft) / math.cos(self.climb_angle))
 
 
 def failure_point(procedure: TakeoffProcedure) -> tuple[float, float, float, float]:
     """Distance (ft), speed (ft/s), time (s) at the failure, and the ground-run distance, by kinematics."""
-    a = procedure.acceleration_g * GRAVITY_FT_S2
-    v_liftoff = procedure.liftoff_speed_kn * KNOT_TO_FT_S
-    ground_run = v_liftoff ** 2 / (2 * a)
-    gamma = math.radians(procedure.climb_angle_deg)
-    path = procedure.failure_height_ft / math.sin(gamma)
-    speed = math.sqrt(v_liftoff ** 2 + 2 * a * path)
-    return ground_run + path * math.cos(gamma), speed, speed / a, ground_run
+    kinematics = Kinematics(procedure)
+    path = procedure.failure_height_ft / math.sin(kinematics.climb_angle)
+    speed = kinematics.speed_along_climb(path)
+    return (kinematics.ground_run_ft + path * math.cos(kinematics.climb_angle), speed,
+            speed / kinematics.acceleration, kinematics.ground_run_ft)
 
 
-@lru_cache(maxsize=None)
-def pilot_delay_dae() -> ca.Function:
-    """The pilot-delay DAE: (t since failure, x = state, z = thrust / (W/2), p = [stick, nacelle, P before hp,
-    parameters]) -> (ode, alg), stick and nacelle frozen, power by (18), thrust by the governor law (48).
+@dataclass(frozen=True)
+class Braking:
+    """Braking on the runway from ``speed_ft_s`` at ``distance_ft`` at ``braking_g`` to a stop."""
 
-    Integrated by IDAS below and stepped by the simulator (flight_simulation.py); compiled with its
-    Jacobian (compiled.py), so call it with MX or numbers, not SX.
-    """
-    return compiled.library("pilot_delay", ["pilot_delay_dae", "jac_pilot_delay_dae"], _pilot_delay_dae_sx)[0]
+    distance_ft: float
+    speed_ft_s: float
+    braking_g: float = BRAKING_G
 
+    @property
+    def deceleration_ft_s2(self) -> float:
+        return self.braking_g * GRAVITY_FT_S2
 
-def _pilot_delay_dae_sx() -> list[ca.Function]:
-    m = model()
-    p, p_vector = m.parameters, m.parameter_vector
-    x = ca.SX.sym("x", 7)
-    thrust_share = ca.SX.sym("thrust_share")
-    fixed = ca.SX.sym("fixed", 3)  # stick in, nacelle rad, power before failure hp
-    t = ca.SX.sym("t")
-    thrust = thrust_share * p.weight_lb / 2
-    p_available = power_available(t, fixed[2], p)
-    motion = equations_of_motion(x, ca.vertcat(thrust, fixed[0], fixed[1]), p_available, p)
-    omega0 = p.rotor_speed_rad_s
-    governor = (motion.derivative[4] + p.governor_gain * (x[4] - omega0)) / omega0  # eq. (48), made 1/s-free
-    all_p = ca.vertcat(fixed, p_vector)
-    dae = ca.Function("pilot_delay_dae", [t, x, thrust_share, all_p], [motion.derivative, governor],
-                      ["t", "x", "z", "p"], ["ode", "alg"])
-    return [dae, dae.jacobian()]
+    @property
+    def stop_time_s(self) -> float:
+        return self.speed_ft_s / self.deceleration_ft_s2
+
+    @property
+    def stop_distance_ft(self) -> float:
+        return self.distance_ft + braking_distance_ft(self.speed_ft_s, self.braking_g)
+
+    def at(self, tau_s: float) -> tuple[float, float]:
+        """(distance ft, speed ft/s) ``tau_s`` after braking began (at the stop from ``stop_time_s`` on)."""
+        tau = min(tau_s, self.stop_time_s)
+        a_b = self.deceleration_ft_s2
+        return self.distance_ft + self.speed_ft_s * tau - 0.5 * a_b * tau * tau, max(self.speed_ft_s - a_b * tau, 0.0)
 
 
-@lru_cache(maxsize=None)
-def _delay_integrator(duration_s: float):
-    """IDAS over the pilot delay of pilot_delay_dae()."""
-    f = pilot_delay_dae()
-    t, x, z, p = ca.MX.sym("t"), ca.MX.sym("x", 7), ca.MX.sym("z"), ca.MX.sym("p", f.size1_in(3))
-    ode, alg = f(t, x, z, p)
-    dae = {"x": x, "z": z, "p": p, "t": t, "ode": ode, "alg": alg}
-    grid = list(np.linspace(0.0, duration_s, 21)[1:]) if duration_s > 0 else []
-    return ca.integrator("pilot_delay", "idas", dae, 0.0, grid, {"abstol": 1e-10, "reltol": 1e-10,
-                                                                  "calc_ic": True})
+@dataclass(frozen=True)
+class GroundRejection:
+    """A failure on the ground roll at ``distance_ft`` and ``speed_ft_s``, rejected: the pilot delay at the
+    procedure's acceleration, then braking at ``braking_g`` to a stop.  Times from the failure (delay) and from
+    the end of the delay (braking)."""
 
+    distance_ft: float
+    speed_ft_s: float
+    acceleration_g: float
+    delay_s: float
+    braking_g: float = BRAKING_G
 
-def initial_condition(procedure: TakeoffProcedure, params: Parameters) -> InitialCondition:
-    """Failure-point trim, then the pilot delay.  Raises TrimError / ParameterError for impossible input."""
-    procedure.validate()
-    params.validate()
-    distance, speed, time_s, _ = failure_point(procedure)
-    speed_kn = speed / KNOT_TO_FT_S
-    result = trim(speed_kn, procedure.climb_angle_deg, procedure.nacelle_deg, procedure.acceleration_g, params)
-    if result.power_required_hp > params.p_aeo_rating_hp:
-        raise TrimError(f"the pre-failure climb needs {result.power_required_hp:.0f} hp, more than the all-engine "
-                        f"rating p_aeo_rating_hp = {params.p_aeo_rating_hp:g} hp")
-    state = np.array(result.state)
-    state[5], state[6] = procedure.failure_height_ft, distance
-    control = np.array(result.control)
-    failure = FailurePoint(distance, procedure.failure_height_ft, speed_kn, time_s, procedure.climb_angle_deg,
-                           result.power_required_hp)
-    return pilot_delay(state, control, result.power_required_hp, params, failure)
+    @property
+    def acceleration_ft_s2(self) -> float:
+        return self.acceleration_g * GRAVITY_FT_S2
 
+    def during_delay(self, tau_s: float) -> tuple[float, float]:
+        """(distance ft, speed ft/s) ``tau_s`` into the delay: the ground roll goes on."""
+        a = self.acceleration_ft_s2
+        return self.distance_ft + self.speed_ft_s * tau_s + 0.5 * a * tau_s * tau_s, self.speed_ft_s + a * tau_s
 
-def pilot_delay(state, control, power_before_failure_hp: float, params: Parameters,
-                failure: FailurePoint | None = None, duration_s: float | None = None) -> InitialCondition:
-    """Fly the pilot delay from a state at the failure instant: stick and nacelle frozen, the governor
-    law (48) setting thrust, the power decaying by (18).  ``duration_s`` defaults to params.pilot_delay_s.
+    @property
+    def braking(self) -> Braking:
+        """The braking run from the end of the delay."""
+        return Braking(*self.during_delay(self.delay_s), self.braking_g)
 
-    Used for the nominal failure point above and, by the advisor, from the actual state when a failure
-    is detected (then ``failure`` describes that state).
-    """
-    state = np.asarray(state, dtype=float)
-    control = np.asarray(control, dtype=float)
-    if failure is None:
-        speed_kn = math.hypot(state[0], state[1]) / KNOT_TO_FT_S
-        failure = FailurePoint(float(state[6]), float(state[5]), speed_kn, math.nan,
-                               math.degrees(float(state[2]) - math.atan2(float(state[0]), float(state[1]))),
-                               float(power_before_failure_hp))
-    delay = params.pilot_delay_s if duration_s is None else float(duration_s)
-    if delay < 0.0:
-        raise ParameterError(f"pilot delay = {delay!r} s is outside its valid range 0 to 5 s")
-    if delay == 0.0:
-        return InitialCondition(state.tolist(), control.tolist(), 0.0, failure,
-                                {"time_s": [0.0], "states": [state.tolist()], "thrust_lb": [float(control[0])]})
-    integrator = _delay_integrator(delay)
-    z0 = 2 * control[0] / params.weight_lb
-    out = integrator(x0=state, z0=z0, p=np.r_[control[1], control[2], power_before_failure_hp, params.as_vector()])
-    states = np.array(out["xf"]).T
-    thrust = np.array(out["zf"]).ravel() * params.weight_lb / 2
-    times = np.linspace(0.0, delay, 21)
-    history = {"time_s": times.tolist(), "states": [state.tolist()] + states.tolist(),
-               "thrust_lb": [float(control[0])] + thrust.tolist()}
-    end = states[-1].copy()
-    control_end = np.array([thrust[-1], control[1], control[2]])
-    return InitialCondition(end.tolist(), control_end.tolist(), delay, failure, history)
+    @property
+    def runway_ft(self) -> float:
+        """The stop distance from brake release: the runway the rejection needs."""
+        return self.braking.stop_distance_ft
+
+    def trajectory(self, params: Parameters, points: int = 21) -> Trajectory:
+        """The braking run from the end of the delay to the stop, level, nacelle at 90 deg, no thrust."""
+        braking = self.braking
+        x_end, v_end, a_b = braking.distance_ft, braking.speed_ft_s, braking.deceleration_ft_s2
+        t = np.linspace(0.0, braking.stop_time_s, points)
+        v = v_end - a_b * t
+        zero, n = np.zeros(points), points
+        return Trajectory(t, {"w_ft_s": zero, "u_ft_s": v, "pitch_deg": zero, "pitch_rate_deg_s": zero,
+                              "rotor_speed_rad_s": np.full(n, params.rotor_speed_rad_s), "height_ft": zero,
+                              "distance_ft": x_end + v_end * t - 0.5 * a_b * t ** 2, "thrust_lb": zero,
+                              "stick_in": zero, "nacelle_deg": np.full(n, 90.0), "airspeed_kn": v / KNOT_TO_FT_S,
+                              "power_required_hp": zero, "power_available_hp": np.full(n, params.p_oei_hp)})

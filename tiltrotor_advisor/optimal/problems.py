@@ -1,0 +1,88 @@
+"""The continued (CTO) and rejected (RTO) takeoff as the paper states them: MODEL.md sections 8 and 9.
+
+What is optimised, kept apart from how the ODE is discretised (transcription.py) and how the NLP is
+solved (optimizer.py).  Each problem is its objective and its terminal requirements on the end point,
+every limit from takeoff/rules.py; the path constraints (31)-(33) and the governor band (section 10)
+are bounds, set in optimizer.py.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from ..model.units import GRAVITY_FT_S2, KNOT_TO_FT_S
+from ..takeoff.rules import (CLIMB_OUT_RATE_FPM, CTO, RTO, SCREEN_HEIGHT_FT, TOUCHDOWN_NACELLE_MIN_DEG,
+                             TOUCHDOWN_PITCH_RANGE_DEG, TOUCHDOWN_SINK_RATE_MAX_FT_S, TOUCHDOWN_SPEED_MAX_FT_S,
+                             braking_distance_ft)
+from .ode import SCALE
+
+VELOCITY_FT_S = SCALE[1]  # the terminal constraints are scaled as their variables: MODEL.md section 5
+RADIUS_FT = SCALE[5]
+
+
+class EndPoint:
+    """The state, controls and state rates at t_f, named as in the paper."""
+
+    def __init__(self, state, rate):
+        self.w, self.u, self.theta, self.q, self.omega, self.h, self.x = (state[i] for i in range(7))
+        self.ctbar, self.sbar, self.nacelle = state[7], state[8], state[9]
+        self.w_dot, self.u_dot, _, self.q_dot, self.omega_dot, self.h_dot, self.x_dot = (rate[i] for i in range(7))
+
+
+@dataclass
+class Requirement:
+    """low <= expression / scale <= high: a terminal constraint with the equation it states."""
+
+    expression: object
+    low: float
+    high: float
+    scale: float
+    equation: str
+    name: str
+
+
+def continued_takeoff(end: EndPoint):
+    """Eqs. (34)-(41): least distance to a sustainable one-engine climb at the screen height."""
+    objective = end.x  # (34)
+    return objective, [
+        Requirement(end.h, SCREEN_HEIGHT_FT, math.inf, RADIUS_FT, "(35)", "height_ft"),
+        Requirement(end.h_dot, CLIMB_OUT_RATE_FPM / 60.0, math.inf, VELOCITY_FT_S, "(36)", "climb_rate_ft_s"),
+        Requirement(end.w_dot, 0.0, 0.0, GRAVITY_FT_S2, "(37)", "w_dot_ft_s2"),
+        Requirement(end.u_dot, 0.0, 0.0, GRAVITY_FT_S2, "(38)", "u_dot_ft_s2"),
+        Requirement(end.q, 0.0, 0.0, 1.0, "(39)", "pitch_rate_rad_s"),
+        Requirement(end.q_dot, 0.0, 0.0, 1.0, "(40)", "q_dot_rad_s2"),
+        Requirement(end.omega_dot, 0.0, math.inf, 1.0, "(41)", "omega_dot_rad_s2"),
+    ]
+
+
+def rejected_takeoff(end: EndPoint):
+    """Eqs. (42)-(47): touch down in the least distance including the braking run."""
+    objective = end.x + braking_distance_ft(end.x_dot)  # (42)
+    pitch_low, pitch_high = TOUCHDOWN_PITCH_RANGE_DEG
+    return objective, [
+        Requirement(end.h, 0.0, 0.0, RADIUS_FT, "(43)", "height_ft"),
+        Requirement(end.x_dot, -math.inf, TOUCHDOWN_SPEED_MAX_FT_S, VELOCITY_FT_S, "(44)", "touchdown_speed_ft_s"),
+        Requirement(-end.h_dot, -math.inf, TOUCHDOWN_SINK_RATE_MAX_FT_S, VELOCITY_FT_S, "(45)", "sink_rate_ft_s"),
+        Requirement(end.theta, math.radians(pitch_low), math.radians(pitch_high), 1.0, "(46)", "pitch_rad"),
+        Requirement(end.nacelle, math.radians(TOUCHDOWN_NACELLE_MIN_DEG), math.inf, 1.0, "(47)", "nacelle_rad"),
+    ]
+
+
+STATEMENTS = {CTO: continued_takeoff, RTO: rejected_takeoff}
+
+
+def terminal_report(problem: str, end: EndPoint, rotor_speed_nominal_rad_s: float) -> dict:
+    """The values the problem's terminal constraints bind (the `terminal` of `tiltrotor solve --json`)."""
+    if problem == CTO:
+        report = {"height_ft": end.h, "climb_rate_fpm": end.h_dot * 60.0, "w_dot_ft_s2": end.w_dot,
+                  "u_dot_ft_s2": end.u_dot, "pitch_rate_deg_s": math.degrees(end.q),
+                  "q_dot_deg_s2": math.degrees(end.q_dot), "omega_dot_rad_s2": end.omega_dot,
+                  "pitch_deg": math.degrees(end.theta), "nacelle_deg": math.degrees(end.nacelle),
+                  "airspeed_kn": math.hypot(end.u, end.w) / KNOT_TO_FT_S}
+    else:
+        report = {"height_ft": end.h, "touchdown_speed_ft_s": end.x_dot, "sink_rate_ft_s": -end.h_dot,
+                  "pitch_deg": math.degrees(end.theta), "nacelle_deg": math.degrees(end.nacelle),
+                  "touchdown_distance_ft": end.x, "braking_distance_ft": braking_distance_ft(end.x_dot)}
+    report["rotor_speed_ratio"] = end.omega / rotor_speed_nominal_rad_s
+    return report

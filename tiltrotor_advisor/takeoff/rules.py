@@ -1,0 +1,54 @@
+"""The takeoff's rules and words, each defined once: the limits of the continued and the rejected takeoff
+(MODEL.md sections 8-10), the braking deceleration, the decision and its tie tolerance, and the names of the
+phases of a takeoff in progress.
+
+The optimiser states its problems with these numbers, the decision analysis decides with them, the
+simulator flies and brakes by them, and the bag analysis checks a recorded run against them.
+"""
+
+from __future__ import annotations
+
+from ..model.parameters import ParameterError
+from ..model.units import GRAVITY_FT_S2
+
+# the two ends of a takeoff after the failure, and the pilot's decision that chooses one
+CTO, RTO = "cto", "rto"  # continued and rejected takeoff: the optimal control problems of sections 8 and 9
+PROBLEMS = (CTO, RTO)
+CONTINUE, REJECT = "continue", "reject"
+DECISIONS = (CONTINUE, REJECT)
+PROBLEM_OF = {CONTINUE: CTO, REJECT: RTO}
+
+# section 8: the continued takeoff ends in a sustainable one-engine climb past the screen
+SCREEN_HEIGHT_FT = 35.0  # (35); the takeoff is complete there, so failures above it do not count
+CLIMB_OUT_RATE_FPM = 100.0  # (36)
+
+# section 9: the rejected takeoff touches down and brakes to a stop
+BRAKING_G = 0.2  # a_b of (42): braking on a dry runway
+TOUCHDOWN_SPEED_MAX_FT_S = 100.0  # (44)
+TOUCHDOWN_SINK_RATE_MAX_FT_S = 10.0  # (45)
+TOUCHDOWN_PITCH_RANGE_DEG = (-5.0, 10.0)  # (46)
+TOUCHDOWN_NACELLE_MIN_DEG = 60.0  # (47): rotor clearance from the ground
+
+# section 10: Omega / Omega0 from the end of the pilot delay on, by rotor-governor setting
+ROTOR_SPEED_RATIO = {"off": (0.78, 1.10), "on": (0.998, 1.002)}
+GOVERNORS = tuple(ROTOR_SPEED_RATIO)
+
+# the decision point: field lengths this close count as equal when choosing the TDP
+TDP_TIE_FT = 0.5
+
+# a takeoff in progress, in the order of the PHASE_* constants of tiltrotor_msgs/AircraftState
+PHASES = ("ground_roll", "climb", "pilot_delay", "continued_takeoff", "rejected_takeoff", "braking", "climb_out",
+          "stopped")
+ON_THE_GROUND = ("ground_roll", "braking", "stopped")
+ENGINES = ("left", "right")  # the order of AircraftState.engine_status
+
+
+def braking_distance_ft(ground_speed_ft_s: float, braking_g: float = BRAKING_G) -> float:
+    """Distance to stop from a ground speed at the braking deceleration: the second term of (42)."""
+    return ground_speed_ft_s ** 2 / (2 * braking_g * GRAVITY_FT_S2)
+
+
+def check_governor(governor: str) -> str:
+    if governor not in ROTOR_SPEED_RATIO:
+        raise ParameterError(f"governor = {governor!r} is not valid: one of {', '.join(GOVERNORS)}")
+    return governor
