@@ -54,7 +54,8 @@ def failure_state() -> tuple[AircraftState, object]:
     """The state at the nominal failure point (10 ft) with the right engine failed."""
     request = warm_up_request(TakeoffProcedure(), Parameters(), CONTINUE, 100)
     message = state_message(request.time_s, request.state, request.control, request.power_before_failure_hp,
-                            request.power_before_failure_hp, [AircraftState.ENGINE_RUNNING, AircraftState.ENGINE_FAILED],
+                            request.power_before_failure_hp,
+                            [AircraftState.ENGINE_RUNNING, AircraftState.ENGINE_FAILED],
                             AircraftState.PHASE_PILOT_DELAY, spec.CLIMB_ANGLE_DEG)
     return message, request
 

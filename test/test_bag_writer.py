@@ -30,13 +30,10 @@ from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 from std_msgs.msg import String
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory, TrajectoryPoint
 
-from tiltrotor_advisor.recording.bag_writer import (
-    NO_MESSAGE_TIME_NS,
-    BagWriter,
-    OfferedQos,
-    find_message_definition,
-    recover_bag,
-)
+from tiltrotor_advisor.recording.bag_writer import BagWriter
+from tiltrotor_advisor.recording.message_definitions import find_message_definition
+from tiltrotor_advisor.recording.metadata import NO_MESSAGE_TIME_NS, OfferedQos
+from tiltrotor_advisor.recording.recovery import recover_bag
 from tiltrotor_advisor.recording.errors import BagError
 
 T0 = 1_700_000_000_000_000_000
@@ -260,7 +257,8 @@ WRITER_CHILD = """
     import sys
     from rclpy.serialization import serialize_message
     from std_msgs.msg import String
-    from tiltrotor_advisor.recording.bag_writer import BagWriter, OfferedQos
+    from tiltrotor_advisor.recording.bag_writer import BagWriter
+    from tiltrotor_advisor.recording.metadata import OfferedQos
     bag = BagWriter(sys.argv[1], chunk_size_bytes=1024, compression=sys.argv[2])
     bag.add_topic("/chatter", "std_msgs/msg/String", [OfferedQos()])
     """

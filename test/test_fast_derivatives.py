@@ -114,8 +114,8 @@ def test_the_cache_key_covers_every_module_the_generated_code_imports():
     import importlib
     from pathlib import Path
     package = "tiltrotor_advisor."
-    roots = ["tiltrotor_advisor.model.dynamics", "tiltrotor_advisor.model.trim", "tiltrotor_advisor.optimal.transcription",
-             "tiltrotor_advisor.takeoff.procedure"]
+    roots = ["tiltrotor_advisor.model.dynamics", "tiltrotor_advisor.model.trim",
+             "tiltrotor_advisor.optimal.transcription", "tiltrotor_advisor.takeoff.pilot_delay"]
     seen, stack = set(roots), [importlib.import_module(name) for name in roots]
     while stack:
         module = stack.pop()

@@ -21,7 +21,7 @@ from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
-from tiltrotor_advisor.recording.bag_writer import recover_bag
+from tiltrotor_advisor.recording.recovery import recover_bag
 from tiltrotor_advisor.launch import ros_environment
 
 RECORDER = Path(sys.executable).with_name("recorder_node")

@@ -2,7 +2,8 @@
 
 The node talks to it through a pipe: at start the worker computes (or reads
 from the disk cache) the decision plan and sends it (without the warm starts,
-which only re-plans need); then it answers re-plan requests with ReplanResults.  Before saying it is ready it flies one re-plan
+which only re-plans need); then it answers re-plan requests with ReplanResults.
+Before saying it is ready it flies one re-plan
 at the nominal failure point, so that the first real one finds every solver
 built and every compiled library loaded.
 """
@@ -67,7 +68,7 @@ class PlannerProcess:
         self._connection.send(request)
 
     def receive(self, timeout_s: float):
-        """(kind, payload) or None if nothing came within ``timeout_s``; ("exited", code) if the worker died."""
+        """(what, payload) or None if nothing came within ``timeout_s``; ("exited", code) if the worker died."""
         if self._connection.poll(timeout_s):
             try:
                 return self._connection.recv()

@@ -17,14 +17,16 @@ def add_arguments(parser) -> None:
     parser.add_argument("--weights", type=float, nargs="+", metavar="LB", help="default 13000 14000 15000")
     parser.add_argument("--ambient", action="append", metavar="ALT:TEMP",
                         help="pressure altitude ft : temperature C or isa (repeatable; default 0:isa 4000:isa 0:35)")
-    parser.add_argument("--runways", type=float, nargs="+", metavar="FT", help="runways available (default 750 850 950)")
+    parser.add_argument("--runways", type=float, nargs="+", metavar="FT",
+                        help="runways available (default 750 850 950)")
     parser.add_argument("--jobs", type=int, metavar="N", help="local worker processes (default: the cores)")
     parser.add_argument("--out", default="out/charts", metavar="DIR")
 
 
 def main(args) -> int:
     from ..model.atmosphere import density_ratio
-    from ..analysis.charts import (DEFAULT_AMBIENTS, DEFAULT_RUNWAYS_FT, DEFAULT_WEIGHTS_LB, WEIGHT_LIMITS_LB, ChartPoint,
+    from ..analysis.charts import (DEFAULT_AMBIENTS, DEFAULT_RUNWAYS_FT, DEFAULT_WEIGHTS_LB, WEIGHT_LIMITS_LB,
+                                   ChartPoint,
                          MaxWeightQuery, chart_point, charts_markdown, maximum_weight)
     from ..analysis.figures import charts_figure
     from ..analysis.sweep import run_sweep

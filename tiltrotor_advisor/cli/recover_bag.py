@@ -16,7 +16,7 @@ def add_arguments(parser) -> None:
 
 
 def main(args) -> int:
-    from ..recording.bag_writer import recover_bag
+    from ..recording.recovery import recover_bag
     from ..recording.errors import BagError
     if not Path(args.bag).is_dir():
         raise BadInput(f"{args.bag}: no such bag folder")

@@ -16,8 +16,9 @@ def add_arguments(parser) -> None:
                                      "acceleration, pilot_delay, uncertainty, rate_limits, mesh, sensitivity) or all")
     parser.add_argument("--jobs", type=int, metavar="N", help="local worker processes (default: the cores)")
     parser.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask distributed scheduler instead")
-    parser.add_argument("--governor", choices=["on", "off"], help="rotor governor after the delay in every case "
-                                                                  "(default: as each study says: off but in 'governor')")
+    parser.add_argument("--governor", choices=["on", "off"],
+                        help="rotor governor after the delay in every case "
+                             "(default: as each study says: off but in 'governor')")
     parser.add_argument("--out", default="out/studies", metavar="DIR")
 
 

@@ -43,7 +43,7 @@ def rotated(flow: Flow, angle) -> tuple:
     return flow.cos_angle * c - flow.sin_angle * s, flow.sin_angle * c + flow.cos_angle * s
 
 
-def slipstream_area(u, nacelle, p):
+def slipstream_area(u, nacelle, params):
     """Wing area immersed in the rotor slip stream, eq. (A21), with its clamps made smooth.
 
     As printed: S = S_ss,max [sin(a i_n) + cos(b i_n)] (u_cr - u) / u_cr for
@@ -52,19 +52,20 @@ def slipstream_area(u, nacelle, p):
     and a sigmoid at 56 deg, where the softplus is already ~0, removes the part
     below 52 deg.
     """
-    bracket = ca.sin(p.download_shape_a * nacelle) + ca.cos(p.download_shape_b * nacelle)
+    bracket = ca.sin(params.download_shape_a * nacelle) + ca.cos(params.download_shape_b * nacelle)
     above_corner = sigmoid(nacelle - ca.pi / 180 * DOWNLOAD_NACELLE_CORNER_DEG, 0.5 * ca.pi / 180)
-    slow = softplus((p.download_critical_speed - u) / p.download_critical_speed, DOWNLOAD_CORNER_WIDTH)
-    s_max = 2.0 * p.slipstream_area_efficiency * p.rotor_radius_ft * p.wing_chord_ft
+    slow = softplus((params.download_critical_speed - u) / params.download_critical_speed, DOWNLOAD_CORNER_WIDTH)
+    s_max = 2.0 * params.slipstream_area_efficiency * params.rotor_radius_ft * params.wing_chord_ft
     return s_max * above_corner * softplus(bracket, DOWNLOAD_CORNER_WIDTH) * slow
 
 
-def slipstream_area_as_printed(u, nacelle, p):
+def slipstream_area_as_printed(u, nacelle, params):
     """Eq. (A21) with its hard clamps, for tests and plots only."""
-    bracket = ca.sin(p.download_shape_a * nacelle) + ca.cos(p.download_shape_b * nacelle)
-    s_max = 2.0 * p.slipstream_area_efficiency * p.rotor_radius_ft * p.wing_chord_ft
-    active = ca.logic_and(nacelle >= ca.pi / 3, u < p.download_critical_speed)
-    return ca.if_else(active, s_max * bracket * (p.download_critical_speed - u) / p.download_critical_speed, 0.0)
+    bracket = ca.sin(params.download_shape_a * nacelle) + ca.cos(params.download_shape_b * nacelle)
+    s_max = 2.0 * params.slipstream_area_efficiency * params.rotor_radius_ft * params.wing_chord_ft
+    active = ca.logic_and(nacelle >= ca.pi / 3, u < params.download_critical_speed)
+    u_cr = params.download_critical_speed
+    return ca.if_else(active, s_max * bracket * (u_cr - u) / u_cr, 0.0)
 
 
 @dataclass
@@ -92,32 +93,32 @@ def _lift_drag_components(lift, drag, cos_a, sin_a):
     return -lift * cos_a - drag * sin_a, lift * sin_a - drag * cos_a
 
 
-def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p, evaluation=DIRECT) -> Airframe:
+def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, params, evaluation=DIRECT) -> Airframe:
     """Forces and moment; the coefficient fits evaluated as ``evaluation`` says (expansion.py)."""
     coefficients = xv15_coefficients()
-    rho = p.air_density
+    rho = params.air_density
     deg = ca.pi / 180.0
     # fuselage (A4)-(A6)
-    fus = local_flow(u - q * p.fuselage_ac_above_ft, w + q * p.fuselage_ac_aft_ft, rho)
+    fus = local_flow(u - q * params.fuselage_ac_above_ft, w + q * params.fuselage_ac_aft_ft, rho)
     lift_f, drag_f, moment_f = (fus.dynamic_pressure * value for value in evaluation.curves(
         (coefficients.fuselage_lift, coefficients.fuselage_drag, coefficients.fuselage_moment),
         fus.cos_angle, fus.sin_angle))
     # wing in free stream and in slip stream (A7)-(A11), (A21), (A22)
     tilt = nacelle - cyclic
-    u_w, w_w = u - q * p.wing_ac_above_ft, w + q * p.wing_ac_aft_ft
+    u_w, w_w = u - q * params.wing_ac_above_ft, w + q * params.wing_ac_aft_ft
     wfs = local_flow(u_w, w_w, rho)
-    wss = local_flow(u_w + p.slipstream_velocity_factor * induced_velocity * ca.cos(tilt),
-                     w_w - p.slipstream_velocity_factor * induced_velocity * ca.sin(tilt), rho)
-    area_ss = slipstream_area(u, nacelle, p)
-    area_fs = p.wing_area_ft2 - area_ss
+    wss = local_flow(u_w + params.slipstream_velocity_factor * induced_velocity * ca.cos(tilt),
+                     w_w - params.slipstream_velocity_factor * induced_velocity * ca.sin(tilt), rho)
+    area_ss = slipstream_area(u, nacelle, params)
+    area_fs = params.wing_area_ft2 - area_ss
     mast_fraction = (ca.pi / 2 - nacelle) / (ca.pi / 2)
-    to_airplane = p.wing_blend_factor * airplane_weight(mast_fraction, softplus)
+    to_airplane = params.wing_blend_factor * airplane_weight(mast_fraction, softplus)
 
     def wing_coefficients(flow: Flow):
         lift_h, lift_a, drag_h, drag_a = evaluation.curves(
             (coefficients.wing_lift_helicopter, coefficients.wing_lift_airplane,
              coefficients.wing_drag_helicopter, coefficients.wing_drag_airplane),
-            *rotated(flow, p.wing_incidence_deg * deg))
+            *rotated(flow, params.wing_incidence_deg * deg))
         return ((1 - to_airplane) * lift_h + to_airplane * lift_a,
                 (1 - to_airplane) * drag_h + to_airplane * drag_a)
 
@@ -125,17 +126,17 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p, eval
     cl_ss, cd_ss = wing_coefficients(wss)
     lift_wfs, drag_wfs = wfs.dynamic_pressure * area_fs * cl_fs, wfs.dynamic_pressure * area_fs * cd_fs
     lift_wss, drag_wss = wss.dynamic_pressure * area_ss * cl_ss, wss.dynamic_pressure * area_ss * cd_ss
-    moment_w = (wfs.dynamic_pressure * area_fs + wss.dynamic_pressure * area_ss) * p.wing_chord_ft \
+    moment_w = (wfs.dynamic_pressure * area_fs + wss.dynamic_pressure * area_ss) * params.wing_chord_ft \
         * coefficients.wing_moment(mast_fraction)
     # horizontal stabilizer (A12), in the wing's downwash
-    c_wing, s_wing = rotated(wfs, p.wing_incidence_deg * deg)
-    downwash = p.downwash_factor * deg * evaluation.surface(coefficients.downwash, c_wing, s_wing, mast_fraction)
-    tail = local_flow(u - q * p.tail_ac_above_ft, w + q * p.tail_ac_aft_ft, rho)
+    c_wing, s_wing = rotated(wfs, params.wing_incidence_deg * deg)
+    downwash = params.downwash_factor * deg * evaluation.surface(coefficients.downwash, c_wing, s_wing, mast_fraction)
+    tail = local_flow(u - q * params.tail_ac_above_ft, w + q * params.tail_ac_aft_ft, rho)
     cos_t, sin_t = rotated(tail, -downwash)  # local flow at the tail
-    c_hs, s_hs = rotated(Flow(0, cos_t, sin_t), p.tail_incidence_deg * deg)
-    q_hs = p.tail_efficiency * tail.dynamic_pressure
-    lift_hs = q_hs * p.tail_area_ft2 * evaluation.surface(coefficients.tail_lift, c_hs, s_hs, stick_fraction)
-    drag_hs = q_hs * p.tail_area_ft2 * p.tail_drag_factor * evaluation.curves((coefficients.tail_drag,),
+    c_hs, s_hs = rotated(Flow(0, cos_t, sin_t), params.tail_incidence_deg * deg)
+    q_hs = params.tail_efficiency * tail.dynamic_pressure
+    lift_hs = q_hs * params.tail_area_ft2 * evaluation.surface(coefficients.tail_lift, c_hs, s_hs, stick_fraction)
+    drag_hs = q_hs * params.tail_area_ft2 * params.tail_drag_factor * evaluation.curves((coefficients.tail_drag,),
                                                                               c_hs, s_hs)[0]
 
     z_f, x_f = _lift_drag_components(lift_f, drag_f, fus.cos_angle, fus.sin_angle)
@@ -145,9 +146,9 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, p, eval
     force_z = z_f + z_wfs + z_wss + z_hs  # (A1)
     force_x = x_f + x_wfs + x_wss + x_hs  # (A2)
     # (A3): a force (X, Z) at l behind and h above the c.g. gives l Z - h X
-    moment = (moment_f + p.fuselage_ac_aft_ft * z_f - p.fuselage_ac_above_ft * x_f
-              + moment_w + p.wing_ac_aft_ft * (z_wfs + z_wss) - p.wing_ac_above_ft * (x_wfs + x_wss)
-              + p.tail_ac_aft_ft * z_hs - p.tail_ac_above_ft * x_hs)
+    moment = (moment_f + params.fuselage_ac_aft_ft * z_f - params.fuselage_ac_above_ft * x_f
+              + moment_w + params.wing_ac_aft_ft * (z_wfs + z_wss) - params.wing_ac_above_ft * (x_wfs + x_wss)
+              + params.tail_ac_aft_ft * z_hs - params.tail_ac_above_ft * x_hs)
     return Airframe(force_z, force_x, moment, z_wss, area_ss,
                     ca.atan2(s_hs, c_hs), ca.atan2(s_wing, c_wing), lift_hs,
                     lift_f, drag_f, lift_wfs + lift_wss, drag_wfs + drag_wss, drag_hs)

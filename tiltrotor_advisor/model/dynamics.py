@@ -33,30 +33,30 @@ class Motion:
     outputs: dict  # OUTPUT_NAMES -> expression
 
 
-def stick_mixing(stick, nacelle, p):
+def stick_mixing(stick, nacelle, params):
     """Eqs. (10)-(11): rotor cyclic beta and elevator delta_e (rad) from the stick (in)."""
-    fraction = stick / p.stick_max_in
+    fraction = stick / params.stick_max_in
     deg = ca.pi / 180.0
-    return p.cyclic_max_deg * deg * fraction * ca.sin(nacelle), p.elevator_max_deg * deg * fraction
+    return params.cyclic_max_deg * deg * fraction * ca.sin(nacelle), params.elevator_max_deg * deg * fraction
 
 
-def equations_of_motion(state, control, power_available, p, induced_ratio=None, evaluation=DIRECT) -> Motion:
+def equations_of_motion(state, control, power_available, params, induced_ratio=None, evaluation=DIRECT) -> Motion:
     """State derivative, eqs. (1)-(7); ``power_available`` in ft lb/s for both rotors (eq. 5).
 
     ``evaluation`` (expansion.py) says how the fits and the inflow root are evaluated.
     """
     w, u, theta, q, omega, h, x = (state[i] for i in range(7))
     thrust, stick, nacelle = (control[i] for i in range(3))
-    beta, elevator = stick_mixing(stick, nacelle, p)
-    rotor = rotor_state(u, w, q, thrust, beta, nacelle, omega, p, induced_ratio, evaluation)
-    air = airframe(u, w, q, beta, stick / p.stick_max_in, nacelle, rotor.induced_velocity, p, evaluation)
-    m, g = p.mass_slug, GRAVITY_FT_S2
+    beta, elevator = stick_mixing(stick, nacelle, params)
+    rotor = rotor_state(u, w, q, thrust, beta, nacelle, omega, params, induced_ratio, evaluation)
+    air = airframe(u, w, q, beta, stick / params.stick_max_in, nacelle, rotor.induced_velocity, params, evaluation)
+    m, g = params.mass_slug, GRAVITY_FT_S2
     tilt = nacelle - beta
     w_dot = (air.force_z - 2 * thrust * ca.sin(tilt)) / m + g * ca.cos(theta) + q * u  # (1)
     u_dot = (air.force_x + 2 * thrust * ca.cos(tilt)) / m - g * ca.sin(theta) - q * w  # (2)
-    q_dot = (air.moment - 2 * thrust * (p.pivot_aft_ft * ca.sin(tilt) + p.pivot_above_ft * ca.cos(tilt)
-                                        + p.mast_length_ft * ca.sin(beta))) / p.pitch_inertia  # (4)
-    omega_dot = (power_available - rotor.power_required) / (p.rotor_inertia * omega)  # (5)
+    q_dot = (air.moment - 2 * thrust * (params.pivot_aft_ft * ca.sin(tilt) + params.pivot_above_ft * ca.cos(tilt)
+                                        + params.mast_length_ft * ca.sin(beta))) / params.pitch_inertia  # (4)
+    omega_dot = (power_available - rotor.power_required) / (params.rotor_inertia * omega)  # (5)
     h_dot = u * ca.sin(theta) - w * ca.cos(theta)  # (6)
     x_dot = u * ca.cos(theta) + w * ca.sin(theta)  # (7)
     speed = ca.sqrt(u * u + w * w + SPEED_FLOOR_FT_S ** 2)  # (8)

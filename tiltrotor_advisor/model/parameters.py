@@ -121,7 +121,8 @@ class Parameters:
     download_shape_a: float = _p(1.386, "-", 0.5, 3.0, "paper eq. A21", "a", "slip-stream area shape")
     download_shape_b: float = _p(3.114, "-", 1.0, 5.0, "paper eq. A21", "b", "slip-stream area shape")
     # --- geometry: l behind, h above the c.g. (constants.csv) -------------
-    pivot_aft_ft: float = _p(_constant("l_R"), "ft", -5.0, 5.0, "derived in " + _CSV, "l_R", "nacelle pivot behind c.g.")
+    pivot_aft_ft: float = _p(_constant("l_R"), "ft", -5.0, 5.0, "derived in " + _CSV, "l_R",
+                             "nacelle pivot behind c.g.")
     pivot_above_ft: float = _p(_constant("h_R"), "ft", -5.0, 5.0, "derived in " + _CSV, "h_R",
                                "nacelle pivot above c.g.")
     mast_length_ft: float = _p(_constant("l_m"), "ft", 0.0, 8.0, "CR-166536 via " + _CSV, "d", "pivot to hub")

@@ -28,12 +28,12 @@ SURFACES = ("fuselage", "wing", "tail")
 @lru_cache(maxsize=None)
 def _breakdown() -> ca.Function:
     state, control = ca.SX.sym("state", 7), ca.SX.sym("control", 3)
-    p, parameters = Parameters.symbolic()
+    params, parameters = Parameters.symbolic()
     w, u, _, q, omega = (state[i] for i in range(5))
     thrust, stick, nacelle = (control[i] for i in range(3))
-    cyclic, _ = stick_mixing(stick, nacelle, p)
-    rotor = rotor_state(u, w, q, thrust, cyclic, nacelle, omega, p)
-    air = airframe(u, w, q, cyclic, stick / p.stick_max_in, nacelle, rotor.induced_velocity, p)
+    cyclic, _ = stick_mixing(stick, nacelle, params)
+    rotor = rotor_state(u, w, q, thrust, cyclic, nacelle, omega, params)
+    air = airframe(u, w, q, cyclic, stick / params.stick_max_in, nacelle, rotor.induced_velocity, params)
     values = ca.vertcat(rotor.power_required, rotor.induced_power, rotor.climb_power, rotor.profile_power,
                         air.fuselage_lift, air.fuselage_drag, air.wing_lift, air.wing_drag, air.tail_lift,
                         air.tail_drag, air.wing_angle, cyclic)

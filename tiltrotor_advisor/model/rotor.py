@@ -105,17 +105,17 @@ class RotorState:
         return self.power_required / HP_TO_FT_LB_S
 
 
-def thrust_coefficient(thrust, rotor_speed, p):
+def thrust_coefficient(thrust, rotor_speed, params):
     """C_T of one rotor, eq. (21): at the current rotor speed, so its limits (32) are limits on T / Omega^2."""
-    return thrust / (p.air_density * p.disc_area_ft2 * (rotor_speed * p.rotor_radius_ft) ** 2)
+    return thrust / (params.air_density * params.disc_area_ft2 * (rotor_speed * params.rotor_radius_ft) ** 2)
 
 
-def thrust_for_coefficient(coefficient, rotor_speed, p):
+def thrust_for_coefficient(coefficient, rotor_speed, params):
     """The thrust of one rotor (lb) at a thrust coefficient, eq. (21) solved for T."""
-    return coefficient * p.air_density * p.disc_area_ft2 * (rotor_speed * p.rotor_radius_ft) ** 2
+    return coefficient * params.air_density * params.disc_area_ft2 * (rotor_speed * params.rotor_radius_ft) ** 2
 
 
-def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, p, induced_ratio=None,
+def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, params, induced_ratio=None,
                 evaluation=DIRECT) -> RotorState:
     """Inflow and power of each rotor (both alike) at body velocities u, w (ft/s), pitch rate q.
 
@@ -124,30 +124,30 @@ def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, p, induced_ratio=
     is solved here, directly or as ``evaluation`` (expansion.py) says.
     """
     tilt = nacelle - cyclic
-    lever = p.mast_length_ft
-    u_pivot, w_pivot = u - q * p.pivot_above_ft, w + q * p.pivot_aft_ft
+    lever = params.mast_length_ft
+    u_pivot, w_pivot = u - q * params.pivot_above_ft, w + q * params.pivot_aft_ft
     climb = u_pivot * ca.cos(tilt) - w_pivot * ca.sin(tilt) - q * lever * ca.sin(cyclic)  # (12)
     tangential = u_pivot * ca.sin(tilt) + w_pivot * ca.cos(tilt) - q * lever * ca.cos(cyclic)  # (13)
-    rho, area = p.air_density, p.disc_area_ft2
+    rho, area = params.air_density, params.disc_area_ft2
     positive_thrust = ca.sqrt(thrust * thrust + THRUST_FLOOR_LB ** 2)
     v_h = ca.sqrt(positive_thrust / (2.0 * rho * area))  # (14)
     uc, ut = climb / v_h, tangential / v_h  # (15)
     v = induced_velocity_ratio(uc, ut, evaluation) if induced_ratio is None else induced_ratio
-    tip_speed = rotor_speed * p.rotor_radius_ft
-    ct = thrust_coefficient(thrust, rotor_speed, p)  # (21)
+    tip_speed = rotor_speed * params.rotor_radius_ft
+    ct = thrust_coefficient(thrust, rotor_speed, params)  # (21)
     mu = tangential / tip_speed  # (22)
     momentum = ct * ca.sqrt(positive_thrust / (rho * area * tip_speed ** 2) / 2.0)
-    profile = p.solidity * p.blade_cd * (1.0 + ADVANCE_RATIO_COEFFICIENT * mu * mu) / 8.0
-    cp = momentum * (p.k_ind * p.ground_effect_factor * v + uc) + profile  # (20)
-    scale = (2.0 / p.eta_p) * rho * area * tip_speed ** 3
+    profile = params.solidity * params.blade_cd * (1.0 + ADVANCE_RATIO_COEFFICIENT * mu * mu) / 8.0
+    cp = momentum * (params.k_ind * params.ground_effect_factor * v + uc) + profile  # (20)
+    scale = (2.0 / params.eta_p) * rho * area * tip_speed ** 3
     power = scale * cp  # (19), both rotors
     # the terms of (20) as powers, for reports only (an optimizer's Functions leave them out)
-    parts = (scale * momentum * p.k_ind * p.ground_effect_factor * v, scale * momentum * uc, scale * profile)
+    parts = (scale * momentum * params.k_ind * params.ground_effect_factor * v, scale * momentum * uc, scale * profile)
     return RotorState(climb, tangential, v_h, v, v * v_h, ct, mu, cp, power, *parts)
 
 
-def power_available(time_since_failure, power_before_failure_hp, p):
+def power_available(time_since_failure, power_before_failure_hp, params):
     """Eq. (18): total engine power decaying from the all-engine value to P_OEI (ft lb/s)."""
-    p_oei = p.p_oei_hp * HP_TO_FT_LB_S
-    return (power_before_failure_hp * HP_TO_FT_LB_S - p_oei) * ca.exp(-time_since_failure / p.power_decay_time_s) \
+    p_oei = params.p_oei_hp * HP_TO_FT_LB_S
+    return (power_before_failure_hp * HP_TO_FT_LB_S - p_oei) * ca.exp(-time_since_failure / params.power_decay_time_s) \
         + p_oei

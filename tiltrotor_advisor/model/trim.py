@@ -66,22 +66,22 @@ def _functions_sx() -> list[ca.Function]:
     """residual(z, parameters) and its Jacobian, report(z, parameters): unknowns z = [2T/W, s/s_max, theta],
     parameters = [V ft/s, gamma rad, nacelle rad, acceleration ft/s^2, model parameters]."""
     m = model()
-    p, p_vector = m.parameters, m.parameter_vector
+    params, parameter_vector = m.parameters, m.parameter_vector
     z = ca.SX.sym("z", 3)
     condition = ca.SX.sym("condition", 4)
     speed, gamma, nacelle, accel = (condition[i] for i in range(4))
     theta = z[2]
     alpha = theta - gamma
-    omega0 = p.rotor_speed_rad_s
+    omega0 = params.rotor_speed_rad_s
     state = ca.vertcat(speed * ca.sin(alpha), speed * ca.cos(alpha), theta, 0, omega0, 0, 0)
-    control = ca.vertcat(z[0] * p.weight_lb / 2, z[1] * p.stick_max_in, nacelle)
-    motion = equations_of_motion(state, control, 0.0, p)
+    control = ca.vertcat(z[0] * params.weight_lb / 2, z[1] * params.stick_max_in, nacelle)
+    motion = equations_of_motion(state, control, 0.0, params)
     d = motion.derivative
-    velocity_scale = 1e4 / (omega0 ** 2 * p.rotor_radius_ft)  # d(wbar)/dtau per ft/s^2
+    velocity_scale = 1e4 / (omega0 ** 2 * params.rotor_radius_ft)  # d(wbar)/dtau per ft/s^2
     residual = ca.vertcat((d[0] - accel * ca.sin(alpha)) * velocity_scale,
                           (d[1] - accel * ca.cos(alpha)) * velocity_scale,
                           d[3] * 1e4 / omega0 ** 2)
-    parameters = ca.vertcat(condition, p_vector)
+    parameters = ca.vertcat(condition, parameter_vector)
     residual_function = ca.Function("trim_residual", [z, parameters], [residual])
     report = ca.Function("trim_report", [z, parameters],
                          [ca.norm_2(residual), state, control, motion.outputs["power_required"],

@@ -204,8 +204,8 @@ class AdvisorNode(Node):
                 self._fly_fallback(f"the re-plan took longer than replan_timeout_s = {self.replan_timeout_s:g} s")
             if message is None:
                 continue
-            kind, payload = message
-            if kind == "plan":
+            what, payload = message
+            if what == "plan":
                 plan = self.plan = payload
                 tdp = plan.tdp or {}
                 required = plan.field_length_required_ft
@@ -219,16 +219,16 @@ class AdvisorNode(Node):
                 self._wait_for_subscribers()
                 self.published_index = 0
                 self._publish_precomputed(0)  # for a failure at brake release, until states arrive
-            elif kind == "replanned":
+            elif what == "replanned":
                 self._replanned(payload)
-            elif kind in ("error", "replan_error", "exited"):
+            elif what in ("error", "replan_error", "exited"):
                 detail = f"planner: {payload}"
                 self.get_logger().error(detail)
                 if self.plan is None:
                     self.plan_error = detail
                 if failure is not None and not failure["answered"]:
                     self._fly_fallback(detail)
-                if kind == "exited":
+                if what == "exited":
                     return
 
     def _replanned(self, result: ReplanResult) -> None:

@@ -26,8 +26,10 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
-from tiltrotor_advisor.recording.bag_writer import DEFAULT_CHUNK_SIZE_BYTES, BagError, BagWriteError, BagWriter, OfferedQos
-from tiltrotor_advisor.nodes.declared import SPIN_PERIOD_S, init_stopped_by_signals
+from ..recording.bag_writer import DEFAULT_CHUNK_SIZE_BYTES, BagWriter
+from ..recording.errors import BagError, BagWriteError
+from ..recording.metadata import OfferedQos
+from .declared import SPIN_PERIOD_S, init_stopped_by_signals
 
 PACKAGE_TOPIC_PREFIX = "/tiltrotor/"
 PACKAGE_TOPICS = ("/diagnostics",)

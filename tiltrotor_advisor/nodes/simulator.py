@@ -47,7 +47,8 @@ class SimulatorNode(Node):
         declare("rate_hz", 50.0, ParameterDescriptor(description="state publishing rate in simulated time (Hz)",
                                                      **float_range(1.0, 1000.0)))
         declare("real_time_factor", 1.0, ParameterDescriptor(
-            description="simulated seconds per wall-clock second (>1: faster than real time)", **float_range(0.01, 100.0)))
+            description="simulated seconds per wall-clock second (>1: faster than real time)",
+            **float_range(0.01, 100.0)))
         declare("wait_for_plan_s", 120.0, ParameterDescriptor(
             description="wait up to this long for the advisor's CTO and RTO references before brake release "
                         "(0: do not wait)", **float_range(0.0, 3600.0)))

@@ -211,7 +211,7 @@ class DecisionAnalysis:
         started = time.perf_counter()
         curve = self.curve(params, procedure, governor, check=check)
         result = decide(curve, runway_available_ft)
-        solves = sum(1 for e in curve for p in (CTO, RTO) if e[p].get("iterations"))
+        solves = sum(1 for e in curve for problem in (CTO, RTO) if e[problem].get("iterations"))
         return {**result, "weight_lb": params.weight_lb, "governor": governor, "curve": curve,
                 "solves": solves, "jobs": self.jobs, "wall_time_s": time.perf_counter() - started}
 

@@ -33,19 +33,19 @@ SCALE = np.array([OMEGA0 * RADIUS / 100, OMEGA0 * RADIUS / 100, 1.0, OMEGA0 / 10
                   1.0, 1.0, 1.0])
 
 
-def ctbar_per_ct(p) -> object:
+def ctbar_per_ct(params) -> object:
     """CTbar / C_T = 1e4 (2 rho pi R^3 / m), MODEL.md section 5."""
-    return 1e4 * 2 * p.air_density * np.pi * p.rotor_radius_ft ** 3 / p.mass_slug
+    return 1e4 * 2 * params.air_density * np.pi * params.rotor_radius_ft ** 3 / params.mass_slug
 
 
-def thrust_from_ctbar(ctbar, rotor_speed, p):
+def thrust_from_ctbar(ctbar, rotor_speed, params):
     """Thrust of one rotor (lb) for a CTbar at the current rotor speed."""
-    return thrust_for_coefficient(ctbar / ctbar_per_ct(p), rotor_speed, p)
+    return thrust_for_coefficient(ctbar / ctbar_per_ct(params), rotor_speed, params)
 
 
-def ctbar_from_thrust(thrust, rotor_speed, p):
+def ctbar_from_thrust(thrust, rotor_speed, params):
     """CTbar of one rotor's thrust (lb) at the current rotor speed."""
-    return thrust_coefficient(thrust, rotor_speed, p) * ctbar_per_ct(p)
+    return thrust_coefficient(thrust, rotor_speed, params) * ctbar_per_ct(params)
 
 
 class TakeoffOde:
@@ -82,15 +82,15 @@ class TakeoffOde:
         return self._function("values", DIRECT)
 
     def _expressions(self, form: str, evaluation):
-        p, P, inputs, tau = self._symbols
+        params, P, inputs, tau = self._symbols
         state_bar, second = inputs[form]
         controls = state_bar[N_STATES:] if form == "rates" else second
         x = state_bar[:N_STATES] * SCALE[:N_STATES]
         t_since_failure = P[0] + tau * SECONDS_PER_TAU
-        p_available = power_available(t_since_failure, P[1], p)
-        physical_control = ca.vertcat(thrust_from_ctbar(controls[0], x[4], p), controls[1] * p.stick_max_in,
+        p_available = power_available(t_since_failure, P[1], params)
+        physical_control = ca.vertcat(thrust_from_ctbar(controls[0], x[4], params), controls[1] * params.stick_max_in,
                                       controls[2])
-        motion = equations_of_motion(x, physical_control, p_available, p, evaluation=evaluation)
+        motion = equations_of_motion(x, physical_control, p_available, params, evaluation=evaluation)
         dx_dt = motion.derivative
         d_bar = dx_dt * SECONDS_PER_TAU / SCALE[:N_STATES]
         if form == "rates":

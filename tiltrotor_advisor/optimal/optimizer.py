@@ -125,6 +125,8 @@ class TakeoffOptimizer:
 
     # --- bounds -------------------------------------------------------------
     def _state_bounds(self, params: Parameters, governor: str) -> tuple[np.ndarray, np.ndarray]:
+        """Path constraints as bounds: (31) pitch, rotor speed (the governor band of section 10), h >= 0;
+        (32) C_T (as CTbar), stick, nacelle."""
         inf = math.inf
         omega_low, omega_high = ROTOR_SPEED_RATIO[governor]
         ct_scale = ctbar_per_ct(params) * params.solidity

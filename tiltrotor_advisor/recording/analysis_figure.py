@@ -68,7 +68,8 @@ def analysis_figure(recording: RecordedRun, result: dict, path: str | Path) -> P
         ax.plot(t, states[control], "k-", lw=1.2, label="flown")
         for plan in plans:
             ax.plot(plan.start_time_s + plan.trajectory.time_s, plan.trajectory[control], "--",
-                    color=colour.get(plan.problem, "C7"), lw=1, label=f"{name(codes.problems, plan.problem)} precomputed")
+                    color=colour.get(plan.problem, "C7"), lw=1,
+                    label=f"{name(codes.problems, plan.problem)} precomputed")
         for reference in active:
             ax.plot(reference.start_time_s + reference.trajectory.time_s, reference.trajectory[control], "-",
                     color=colour.get(reference.problem, "C7"), lw=1.2, alpha=0.8,
@@ -107,6 +108,7 @@ def analysis_figure(recording: RecordedRun, result: dict, path: str | Path) -> P
         ax.grid(alpha=0.3)
     runway = result["runway"]
     fig.suptitle(f"{Path(result['bag']).name}: "
-                 + (f"{runway['kind']}, runway used {format_ft(runway['used_ft'])}, planned {format_ft(runway['planned_ft'])}"
+                 + (f"{runway['kind']}, runway used {format_ft(runway['used_ft'])}, "
+                    f"planned {format_ft(runway['planned_ft'])}"
                     if runway["kind"] else "no engine failure"), fontsize=11)
     return save_figure(fig, path)

@@ -138,14 +138,14 @@ def analyze(recording: RecordedRun, params: Parameters | None = None) -> dict:
     elif failure is not None:
         notes.append("no active reference trajectory was published after the failure")
 
-    kind, kind_from = None, None
+    problem, problem_from = None, None  # CTO or RTO, as the messages name them
     if active:
-        kind, kind_from = codes.name(codes.problems, active[-1].problem), "active reference"
+        problem, problem_from = codes.name(codes.problems, active[-1].problem), "active reference"
     elif detected is not None:
-        kind, kind_from = PROBLEM_OF[detected["action"].lower()].upper(), "advisory action"
+        problem, problem_from = PROBLEM_OF[detected["action"].lower()].upper(), "advisory action"
 
-    runway = _runway(recording, kind, failed_at, active, notes)
-    runway["kind"], runway["kind_from"] = kind, kind_from
+    runway = _runway(recording, problem, failed_at, active, notes)
+    runway["kind"], runway["kind_from"] = problem, problem_from
 
     return {
         "bag": str(recording.path),
@@ -157,7 +157,7 @@ def analyze(recording: RecordedRun, params: Parameters | None = None) -> dict:
                      "active_reference": active_summary},
         "runway": runway,
         "tracking": _tracking(states, active, notes),
-        "constraints": _constraints(states, codes, params, kind, failed_at, active, runway),
+        "constraints": _constraints(states, codes, params, problem, failed_at, active, runway),
         "advisory_latency": _latency(advisories, answered, notes),
         "advisory_status": _counts(codes.statuses, advisories["status"]),
         "plan_status": _counts(codes.plan_statuses, advisories["plan_status"]),
@@ -165,7 +165,7 @@ def analyze(recording: RecordedRun, params: Parameters | None = None) -> dict:
     }
 
 
-def _runway(recording: RecordedRun, kind: str | None, failed_at: int | None, active: list[RecordedReference],
+def _runway(recording: RecordedRun, problem: str | None, failed_at: int | None, active: list[RecordedReference],
             notes: list[str]) -> dict:
     states, advisories, codes = recording.states, recording.advisories, recording.codes
     runway = {"planned_ft": None, "precomputed_ft": None, "precomputed_failure_distance_ft": None,
@@ -174,12 +174,12 @@ def _runway(recording: RecordedRun, kind: str | None, failed_at: int | None, act
     available = advisories["runway_available_ft"][np.isfinite(advisories["runway_available_ft"])]
     if available.size:
         runway["runway_available_ft"] = float(available[-1])
-    if kind is None or failed_at is None:
+    if problem is None or failed_at is None:
         return runway
     if active:
         runway["planned_ft"] = active[-1].runway_required_ft
     failure_stamp = int(states["stamp_ns"][failed_at])
-    plans = [r for r in recording.references_on(kind.lower()) if r.stamp_ns <= failure_stamp]
+    plans = [r for r in recording.references_on(problem.lower()) if r.stamp_ns <= failure_stamp]
     if plans:
         plan = max(plans, key=lambda r: r.stamp_ns)
         runway["precomputed_ft"] = plan.runway_required_ft
@@ -188,9 +188,9 @@ def _runway(recording: RecordedRun, kind: str | None, failed_at: int | None, act
     before = np.flatnonzero((advisories["state_stamp_ns"] <= failure_stamp) & (advisories["status"] != stale)
                             & ~advisories["engine_failed"].astype(bool))
     if before.size:
-        runway["advisory_required_ft"] = float(advisories[f"{kind.lower()}_runway_required_ft"][before[-1]])
+        runway["advisory_required_ft"] = float(advisories[f"{problem.lower()}_runway_required_ft"][before[-1]])
 
-    if kind == CTO.upper():
+    if problem == CTO.upper():
         crossing = _crossing(states, "height_ft", SCREEN_HEIGHT_FT, failed_at)
         if crossing is None:
             notes.append(f"the CTO never reached {SCREEN_HEIGHT_FT:g} ft in the recording")
@@ -240,7 +240,7 @@ def _tracking(states: dict, active: list[RecordedReference], notes: list[str]) -
     return result
 
 
-def _constraints(states: dict, codes: Codes, params: Parameters, kind: str | None, failed_at: int | None,
+def _constraints(states: dict, codes: Codes, params: Parameters, problem: str | None, failed_at: int | None,
                  active: list[RecordedReference], runway: dict) -> dict:
     t, phase = states["time_s"], states["phase"]
     everywhere = np.ones(t.shape, dtype=bool)
@@ -266,7 +266,7 @@ def _constraints(states: dict, codes: Codes, params: Parameters, kind: str | Non
                               0.0, None, "ft"))
     climb = {"limit": [CLIMB_OUT_RATE_FPM, None], "unit": "ft/min", "samples": 0, "count": 0, "worst": None,
              "time_s": None}
-    if kind == CTO.upper() and runway["used_at_time_s"] is not None and len(t) > 1:
+    if problem == CTO.upper() and runway["used_at_time_s"] is not None and len(t) > 1:
         # From the recorded heights, not the model's kinematics: this checks what was flown.
         # a finished simulation repeats its last time: one sample per time
         times, first = np.unique(t, return_index=True)
@@ -317,7 +317,8 @@ def summary_text(result: dict) -> str:
                                  f"{format_ft(tdp['tdp_height_ft'])} high, {tdp['tdp_speed_kn']:.1f} kn)"
                                  if tdp else "never"))
     f = d["failure"]
-    lines.append("engine failure: " + (f"{'+'.join(f['engines'])} at {f['time_s']:.2f} s, {format_ft(f['distance_ft'])}, "
+    lines.append("engine failure: " + (f"{'+'.join(f['engines'])} at {f['time_s']:.2f} s, "
+                                       f"{format_ft(f['distance_ft'])}, "
                                        f"{format_ft(f['height_ft'])} high, {f['airspeed_kn']:.1f} kn ({f['phase']})"
                                        if f else "none"))
     det = d["detected"]
@@ -333,7 +334,8 @@ def summary_text(result: dict) -> str:
         lines.append(f"active reference: {a['kind']} {a['source']} ({a['solver_status']}), {a['published']} "
                      f"published{latency}, start {a['start_time_s']:.2f} s")
     if r["kind"]:
-        lines.append(f"runway ({r['kind']}): planned {format_ft(r['planned_ft'])}, precomputed {format_ft(r['precomputed_ft'])}"
+        lines.append(f"runway ({r['kind']}): planned {format_ft(r['planned_ft'])}, "
+                     f"precomputed {format_ft(r['precomputed_ft'])}"
                      f", advisory {format_ft(r['advisory_required_ft'])}; used {format_ft(r['used_ft'])} "
                      f"(used - planned {format_ft(r['used_minus_planned_ft'], True)}); available "
                      f"{format_ft(r['runway_available_ft'])}, margin {format_ft(r['margin_ft'], True)}")

@@ -15,264 +15,38 @@ next message is taken, so a process killed at any moment leaves a file whose
 finished chunks all read back with a streaming (non-seeking) MCAP reader, and
 a metadata.yaml that counts them (all but the last, if the kill fell between a
 chunk and the metadata update). What is lost is the chunk in progress: at most
-`chunk_size_bytes` of messages. `recover_bag` then makes the file a complete,
+`chunk_size_bytes` of messages. `recovery.recover_bag` then makes the file a complete,
 indexed bag again (what `ros2 bag reindex` does for rosbag2). A write that
 fails (disk full) cuts the file back to its last finished chunk and stops the
 bag with a BagWriteError naming the file and the cause.
 
 No ROS import: the message definitions are read from the installed
-`share/<pkg>/msg/<Type>.msg` and `<Type>.json` files.
+`share/<pkg>/msg/<Type>.msg` and `<Type>.json` files (message_definitions.py);
+metadata.yaml and the QoS records are metadata.py.
 """
 
 import errno
-import json
 import os
-import shutil
-import struct
-import sys
-import tempfile
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import mcap
-import yaml
-from mcap.exceptions import McapError
-from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader, breakup_chunk
 from mcap.writer import CompressionType, Writer
 
 from ..output import fsync_directory, write_atomically
 from .errors import BagError, BagWriteError
+from .message_definitions import find_message_definition
+from .metadata import BagSummary, MessageTally, TopicRecord, bag_information, dump_yaml
 
 try:
     import zstandard
 except ImportError:  # then the mcap library writes no zstd either
     zstandard = None
 
-ROSBAG2_VERSION = 9  # the metadata version of rosbag2 in Jazzy
-STORAGE_IDENTIFIER = "mcap"
 # A killed recorder loses at most the chunk in progress: 128 KiB is about five
 # seconds of this package's traffic (rosbag2's default, 768 KiB, would be half a minute).
 DEFAULT_CHUNK_SIZE_BYTES = 128 * 1024
 COMPRESSIONS = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
-INFINITE_NS = 2**63 - 1  # RMW_DURATION_INFINITE
-NO_MESSAGE_TIME_NS = 2**63 - 1  # rosbag2's starting time of a bag that has no message
 LIBRARY = f"tiltrotor_advisor bag_writer (mcap-python {mcap.__version__})"
-
-# .msg field types that are not messages (rosbag2 lists the same, with wstring added here)
-PRIMITIVE_TYPES = frozenset({
-    "bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16",
-    "int32", "uint32", "int64", "uint64", "string", "wstring",
-})
-
-
-# --- message definitions ------------------------------------------------------------------
-
-@dataclass(frozen=True)
-class MessageDefinition:
-    type_name: str  # pkg/msg/Type
-    text: str  # the ros2msg "complete message definition": the type's .msg, then every nested type's
-    type_hash: str  # RIHS01_..., "" when the installed package has no type description
-    encoding: str = "ros2msg"
-
-
-def _split_type_name(type_name):
-    parts = type_name.split("/")
-    if len(parts) == 3 and parts[1] == "msg":
-        return parts[0], parts[2]
-    if len(parts) == 2:
-        return parts[0], parts[1]
-    raise BagError(f"not a message type name: {type_name!r} (expected pkg/msg/Type)")
-
-
-def _share_directories(package):
-    """Where `package` may be installed: the ament index first, then this interpreter's prefix."""
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        yield Path(get_package_share_directory(package))
-    except (ImportError, LookupError, OSError):  # not indexed, or AMENT_PREFIX_PATH unset (a plain venv)
-        pass
-    yield Path(sys.prefix) / "share" / package
-
-
-def _interface_file(package, type_, suffix):
-    for share in _share_directories(package):
-        path = share / "msg" / f"{type_}{suffix}"
-        if path.is_file():
-            return path
-    raise BagError(f"no definition of {package}/msg/{type_} installed (looked for share/{package}/msg/{type_}{suffix} "
-                   f"in the ament index and in this Python's prefix)")
-
-
-def _field_types(msg_text, package):
-    """The message types of a .msg text's fields, named as written (a bare name is in `package`)."""
-    types = set()
-    for line in msg_text.splitlines():
-        words = line.split("#", 1)[0].split()
-        if len(words) < 2:
-            continue
-        base = words[0].split("[", 1)[0].split("<=", 1)[0]
-        if base in PRIMITIVE_TYPES:
-            continue
-        types.add(base if "/" in base else f"{package}/{base}")
-    return types
-
-
-def find_message_definition(type_name):
-    """The schema text and type hash of an installed message type, as rosbag2 records them."""
-    package, type_ = _split_type_name(type_name)
-    seen = set()
-
-    def with_nested_types(package, type_):
-        text = _interface_file(package, type_, ".msg").read_bytes().decode()
-        for nested in sorted(_field_types(text, package)):  # rosbag2: sorted, depth-first, each once
-            if nested not in seen:
-                seen.add(nested)
-                text += "\n" + "=" * 80 + "\n" + f"MSG: {nested}\n" + with_nested_types(*_split_type_name(nested))
-        return text
-
-    full_text = with_nested_types(package, type_)
-    description = json.loads(_interface_file(package, type_, ".json").read_text())
-    hashes = {entry["type_name"]: entry["hash_string"] for entry in description.get("type_hashes", [])}
-    return MessageDefinition(f"{package}/msg/{type_}", full_text, hashes.get(f"{package}/msg/{type_}", ""))
-
-
-# --- QoS ----------------------------------------------------------------------------------
-
-def _rmw_time(ns):
-    return {"sec": ns // 10**9, "nsec": ns % 10**9}
-
-
-@dataclass(frozen=True)
-class OfferedQos:
-    """One publisher's offered QoS as rosbag2 records it (policy names as rmw spells them, lower case)."""
-
-    history: str = "keep_last"  # keep_last, keep_all, system_default, unknown (what discovery reports)
-    depth: int = 10
-    reliability: str = "reliable"  # reliable, best_effort, ...
-    durability: str = "volatile"  # volatile, transient_local, ...
-    deadline_ns: int = 0  # 0: unspecified; INFINITE_NS: infinite
-    lifespan_ns: int = 0
-    liveliness: str = "system_default"  # automatic, manual_by_topic, ...
-    liveliness_lease_duration_ns: int = 0
-    avoid_ros_namespace_conventions: bool = False
-
-    def to_rosbag2(self):
-        return {
-            "history": self.history,
-            "depth": self.depth,
-            "reliability": self.reliability,
-            "durability": self.durability,
-            "deadline": _rmw_time(self.deadline_ns),
-            "lifespan": _rmw_time(self.lifespan_ns),
-            "liveliness": self.liveliness,
-            "liveliness_lease_duration": _rmw_time(self.liveliness_lease_duration_ns),
-            "avoid_ros_namespace_conventions": self.avoid_ros_namespace_conventions,
-        }
-
-
-class _Rosbag2Dumper(yaml.SafeDumper):
-    """Indents lists inside mappings, as yaml-cpp (and so rosbag2) does."""
-
-    def increase_indent(self, flow=False, indentless=False):
-        return super().increase_indent(flow, False)
-
-
-def _dump_yaml(data):
-    return yaml.dump(data, Dumper=_Rosbag2Dumper, sort_keys=False, default_flow_style=False, width=1 << 16)
-
-
-# --- metadata -----------------------------------------------------------------------------
-
-@dataclass
-class _Topic:
-    name: str
-    type_name: str
-    qos_profiles: list  # rosbag2 dictionaries
-    type_hash: str
-    channel_id: int
-    serialization_format: str = "cdr"
-
-
-@dataclass
-class _Tally:
-    """Messages counted per topic, and the span of their receive times."""
-
-    counts: dict = field(default_factory=dict)
-    start_ns: int = NO_MESSAGE_TIME_NS
-    end_ns: int = 0
-
-    @property
-    def message_count(self):
-        return sum(self.counts.values())
-
-    @property
-    def duration_ns(self):
-        return max(0, self.end_ns - self.start_ns) if self.message_count else 0
-
-    def add(self, topic, log_time_ns, count=1):
-        self.counts[topic] = self.counts.get(topic, 0) + count
-        self.start_ns = min(self.start_ns, log_time_ns)
-        self.end_ns = max(self.end_ns, log_time_ns)
-
-    def merge(self, other):
-        for topic, count in other.counts.items():
-            self.counts[topic] = self.counts.get(topic, 0) + count
-        if other.message_count:
-            self.start_ns = min(self.start_ns, other.start_ns)
-            self.end_ns = max(self.end_ns, other.end_ns)
-
-
-def _bag_information(file_name, topics, tally, ros_distro):
-    """rosbag2's BagMetadata (version 9) as a dictionary, in rosbag2's key order."""
-    return {
-        "version": ROSBAG2_VERSION,
-        "storage_identifier": STORAGE_IDENTIFIER,
-        "duration": {"nanoseconds": tally.duration_ns},
-        "starting_time": {"nanoseconds_since_epoch": tally.start_ns},
-        "message_count": tally.message_count,
-        "topics_with_message_count": [
-            {
-                "topic_metadata": {
-                    "name": topic.name,
-                    "type": topic.type_name,
-                    "serialization_format": topic.serialization_format,
-                    "offered_qos_profiles": topic.qos_profiles,
-                    "type_description_hash": topic.type_hash,
-                },
-                "message_count": tally.counts.get(topic.name, 0),
-            }
-            for topic in topics
-        ],
-        "compression_format": "",  # rosbag2's own (file or message) compression; MCAP compresses chunks
-        "compression_mode": "",
-        "relative_file_paths": [file_name],
-        "files": [{
-            "path": file_name,
-            "starting_time": {"nanoseconds_since_epoch": tally.start_ns},
-            "duration": {"nanoseconds": tally.duration_ns},
-            "message_count": tally.message_count,
-        }],
-        "custom_data": None,
-        "ros_distro": ros_distro,
-    }
-
-
-@dataclass(frozen=True)
-class BagSummary:
-    bag_dir: Path
-    message_count: int
-    topic_message_counts: dict
-    duration_ns: int
-    chunk_count: int
-    complete: bool  # closed normally, with the MCAP index and summary
-
-    def __str__(self):
-        state = "" if self.complete else " (incomplete: finished chunks only)"
-        return (f"{self.bag_dir}: {self.message_count} messages on {len(self.topic_message_counts)} topics, "
-                f"{self.duration_ns / 1e9:.1f} s, {self.chunk_count} chunks{state}")
-
 
 # --- writing ------------------------------------------------------------------------------
 
@@ -322,8 +96,8 @@ class BagWriter:
         self.ros_distro = ros_distro or os.environ.get("ROS_DISTRO", "jazzy")  # the ros-jazzy wheels do not set it
         self._topics = {}
         self._schema_ids = {}
-        self._durable = _Tally()  # messages of finished chunks: on disk and fsync'd
-        self._pending = _Tally()  # messages of the chunk in progress
+        self._durable = MessageTally()  # messages of finished chunks: on disk and fsync'd
+        self._pending = MessageTally()  # messages of the chunk in progress
         self._chunk_count = 0
         self._committed_position = 0
         self._failure = None
@@ -364,9 +138,9 @@ class BagWriter:
         `offered_qos_profiles`: the publishers' OfferedQos, recorded for playback to offer the same.
         """
         definition = definition or find_message_definition(type_name)
-        self._add_topic(name, definition, [qos.to_rosbag2() for qos in offered_qos_profiles])
+        self.add_topic_definition(name, definition, [qos.to_rosbag2() for qos in offered_qos_profiles])
 
-    def _add_topic(self, name, definition, qos_profiles, serialization_format="cdr"):
+    def add_topic_definition(self, name, definition, qos_profiles, serialization_format="cdr"):
         if name in self._topics:
             if self._topics[name].type_name != definition.type_name:
                 raise BagError(f"topic {name} is recorded as {self._topics[name].type_name}, "
@@ -376,11 +150,11 @@ class BagWriter:
         if definition.type_name not in self._schema_ids:
             self._schema_ids[definition.type_name] = self._apply(
                 self._mcap.register_schema, definition.type_name, definition.encoding, definition.text.encode())
-        metadata = {"offered_qos_profiles": _dump_yaml(qos_profiles).rstrip("\n"),
+        metadata = {"offered_qos_profiles": dump_yaml(qos_profiles).rstrip("\n"),
                     "topic_type_hash": definition.type_hash}
         channel_id = self._apply(self._mcap.register_channel, name, serialization_format,
                                  self._schema_ids[definition.type_name], metadata)
-        self._topics[name] = _Topic(name, definition.type_name, qos_profiles, definition.type_hash, channel_id,
+        self._topics[name] = TopicRecord(name, definition.type_name, qos_profiles, definition.type_hash, channel_id,
                                     serialization_format)
 
     def write(self, topic, data, log_time_ns, publish_time_ns=None):
@@ -431,7 +205,7 @@ class BagWriter:
         if self._pending.message_count:
             self._chunk_count += 1
             self._durable.merge(self._pending)
-            self._pending = _Tally()
+            self._pending = MessageTally()
         write_atomically(self.metadata_path, self._metadata_yaml(), durable=True)
 
     def _fail(self, error):
@@ -458,131 +232,11 @@ class BagWriter:
             f"{metadata_note}); the {lost} messages of the chunk in progress are lost. "
             f"recover_bag('{self.bag_dir}') makes it a complete, indexed bag.") from error
 
-    def _bag_information(self):
-        return _bag_information(self.mcap_path.name, self._topics.values(), self._durable, self.ros_distro)
+    def bag_information(self):
+        return bag_information(self.mcap_path.name, self._topics.values(), self._durable, self.ros_distro)
 
     def _serialized_metadata(self):
-        return _dump_yaml(self._bag_information())
+        return dump_yaml(self.bag_information())
 
     def _metadata_yaml(self):
-        return _dump_yaml({"rosbag2_bagfile_information": self._bag_information()})
-
-
-# --- recovery -----------------------------------------------------------------------------
-
-@dataclass
-class _Readable:
-    """What a streaming reader gets from an MCAP file before its end or its first damaged record."""
-
-    schemas: dict = field(default_factory=dict)
-    channels: dict = field(default_factory=dict)
-    messages: list = field(default_factory=list)
-    ros_distro: str = ""
-    compression: str = "zstd"
-    has_header: bool = False
-    complete: bool = False  # the file ends with its footer
-    damage: str = ""
-
-
-# what reading a cut or damaged record raises (CRC mismatch: ValueError; lz4: RuntimeError; zstd: ZstdError)
-_DAMAGE = (McapError, ValueError, struct.error, RuntimeError, EOFError, *(
-    [zstandard.ZstdError] if zstandard is not None else []))
-
-
-def _read_readable(path):
-    readable = _Readable()
-    in_data_section = True
-
-    def take(record):
-        if isinstance(record, Schema):
-            readable.schemas.setdefault(record.id, record)
-        elif isinstance(record, Channel):
-            readable.channels.setdefault(record.id, record)
-        elif isinstance(record, Message) and in_data_section:
-            readable.messages.append(record)
-        elif isinstance(record, Metadata) and record.name == "rosbag2":
-            information = yaml.safe_load(record.metadata.get("serialized_metadata", "")) or {}
-            readable.ros_distro = information.get("ros_distro", readable.ros_distro)
-
-    with open(path, "rb") as stream:
-        try:
-            for record in StreamReader(stream, emit_chunks=True, validate_crcs=True).records:
-                if isinstance(record, Chunk):
-                    inner = breakup_chunk(record, validate_crc=True)  # a damaged chunk is dropped whole
-                    readable.compression = record.compression or "none"
-                    for chunk_record in inner:
-                        take(chunk_record)
-                elif isinstance(record, Header):
-                    readable.has_header = True
-                elif isinstance(record, DataEnd):
-                    in_data_section = False
-                elif isinstance(record, Footer):
-                    readable.complete = True
-                else:
-                    take(record)
-        except _DAMAGE as error:
-            readable.damage = f"{type(error).__name__}: {error}" if str(error) else type(error).__name__
-    return readable
-
-
-def recover_bag(bag_dir, *, keep_original=True):
-    """Make a bag whose recording was killed or cut short complete and indexed again; returns its summary.
-
-    Every message a streaming reader gets from the start of the file is kept,
-    with its times, schema, QoS and type hash; the torn tail (the chunk that was
-    being written) is dropped. The file is rewritten (the original is kept as
-    `<file>.truncated` unless `keep_original` is false) and metadata.yaml is
-    rebuilt from it. A complete file is left as it is; only its metadata.yaml
-    is rebuilt.
-    """
-    bag_dir = Path(bag_dir)
-    files = sorted(bag_dir.glob("*.mcap"))
-    if len(files) != 1:
-        raise BagError(f"{bag_dir} holds {len(files)} .mcap files; recover_bag handles bags of one file")
-    path = files[0]
-    readable = _read_readable(path)
-    if not readable.has_header:
-        raise BagError(f"{path} is not an MCAP file, or lost even its header: {readable.damage}")
-
-    topics = []
-    for channel in readable.channels.values():
-        schema = readable.schemas.get(channel.schema_id)
-        type_name = schema.name if schema else ""
-        qos_profiles = yaml.safe_load(channel.metadata.get("offered_qos_profiles", "")) or []
-        topics.append(_Topic(channel.topic, type_name, qos_profiles, channel.metadata.get("topic_type_hash", ""),
-                             channel.id, channel.message_encoding))
-    tally = _Tally()
-    topic_of_channel = {channel.id: channel.topic for channel in readable.channels.values()}
-    for message in readable.messages:
-        tally.add(topic_of_channel[message.channel_id], message.log_time)
-    ros_distro = readable.ros_distro or os.environ.get("ROS_DISTRO", "jazzy")
-
-    if readable.complete:
-        information = _bag_information(path.name, topics, tally, ros_distro)
-        write_atomically(bag_dir / "metadata.yaml", _dump_yaml({"rosbag2_bagfile_information": information}), durable=True)
-        return BagSummary(bag_dir, tally.message_count, dict(tally.counts), tally.duration_ns, 0, True)
-
-    work = Path(tempfile.mkdtemp(dir=bag_dir.parent, prefix=f".{bag_dir.name}.recover-"))
-    try:
-        compression = readable.compression if readable.compression in COMPRESSIONS else "zstd"
-        rebuilt = BagWriter(work / bag_dir.name, compression=compression, ros_distro=ros_distro)
-        if rebuilt.mcap_path.name != path.name:
-            raise BagError(f"{path} is not named after its bag folder ({rebuilt.mcap_path.name}); "
-                           "recover_bag handles bags written by BagWriter or rosbag2")
-        for topic, channel in zip(topics, readable.channels.values()):
-            schema = readable.schemas.get(channel.schema_id)
-            definition = MessageDefinition(topic.type_name, schema.data.decode() if schema else "", topic.type_hash,
-                                           schema.encoding if schema else "")
-            rebuilt._add_topic(topic.name, definition, topic.qos_profiles, topic.serialization_format)
-        for message in readable.messages:
-            rebuilt.write(topic_of_channel[message.channel_id], message.data, message.log_time, message.publish_time)
-        summary = rebuilt.close()
-        if keep_original:
-            os.replace(path, path.with_name(path.name + ".truncated"))
-        os.replace(rebuilt.mcap_path, path)
-        os.replace(rebuilt.metadata_path, bag_dir / "metadata.yaml")
-        fsync_directory(bag_dir)
-    finally:
-        shutil.rmtree(work, ignore_errors=True)
-    return BagSummary(bag_dir, summary.message_count, summary.topic_message_counts, summary.duration_ns,
-                      summary.chunk_count, True)
+        return dump_yaml({"rosbag2_bagfile_information": self.bag_information()})

@@ -27,12 +27,13 @@ def flight_step() -> ca.Function:
     (x0, u0, u1, time since failure at the start, duration, power before failure hp, parameters) -> x1.
     """
     m = model()
-    p, p_vector = m.parameters, m.parameter_vector
+    params, parameter_vector = m.parameters, m.parameter_vector
     x, u, t, p_before = ca.SX.sym("x", 7), ca.SX.sym("u", 3), ca.SX.sym("t"), ca.SX.sym("p_before")
-    rate = ca.Function("flight_rate", [x, u, t, p_before, p_vector],
-                       [m.derivative(x, u, power_available(t, p_before, p), p_vector)])
+    rate = ca.Function("flight_rate", [x, u, t, p_before, parameter_vector],
+                       [m.derivative(x, u, power_available(t, p_before, params), parameter_vector)])
     X0, U0, U1 = ca.MX.sym("x0", 7), ca.MX.sym("u0", 3), ca.MX.sym("u1", 3)
-    T0, H, PB, PV = ca.MX.sym("t0"), ca.MX.sym("duration"), ca.MX.sym("p_before"), ca.MX.sym("p", p_vector.numel())
+    T0, H, PB = ca.MX.sym("t0"), ca.MX.sym("duration"), ca.MX.sym("p_before")
+    PV = ca.MX.sym("p", parameter_vector.numel())
     h = H / FLIGHT_SUBSTEPS
     xk = X0
     for k in range(FLIGHT_SUBSTEPS):

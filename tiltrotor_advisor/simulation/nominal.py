@@ -80,9 +80,10 @@ class NominalTakeoff:
         """Trims on a grid of speeds: columns thrust lb, stick in, pitch rad, power hp."""
         speeds = np.linspace(low_kn, high_kn, max(4, int(math.ceil((high_kn - low_kn) / TRIM_SPACING_KN)) + 1))
         rows, guess = [], None
-        p = self.procedure
+        procedure = self.procedure
         for speed in speeds:
-            result = trim(float(speed), gamma_deg, p.nacelle_deg, p.acceleration_g, self.params, guess=guess)
+            result = trim(float(speed), gamma_deg, procedure.nacelle_deg, procedure.acceleration_g, self.params,
+                          guess=guess)
             if result.power_required_hp > self.params.p_aeo_rating_hp:
                 raise TrimError(f"the takeoff procedure at {speed:.1f} kn needs {result.power_required_hp:.0f} hp, "
                                 f"more than the all-engine rating p_aeo_rating_hp = {self.params.p_aeo_rating_hp:g} hp")
@@ -123,16 +124,16 @@ class NominalTakeoff:
 
     def exact_trim(self, speed_ft_s: float, on_ground: bool) -> tuple[np.ndarray, np.ndarray, float]:
         """The same, solved by trim.py at exactly this speed (raises TrimError if there is none)."""
-        p = self.procedure
-        gamma_deg = 0.0 if on_ground else p.climb_angle_deg
+        procedure = self.procedure
+        gamma_deg = 0.0 if on_ground else procedure.climb_angle_deg
         table = self.ground if on_ground else self.climb
         low, high = table.x[0], table.x[-1]
         guess = None
         if low <= speed_ft_s <= high:
             row = table(speed_ft_s)
             guess = [2 * row[0] / self.params.weight_lb, row[1] / self.params.stick_max_in, row[2]]
-        result = trim(speed_ft_s / KNOT_TO_FT_S, gamma_deg, p.nacelle_deg, p.acceleration_g, self.params,
-                      guess=guess)
+        result = trim(speed_ft_s / KNOT_TO_FT_S, gamma_deg, procedure.nacelle_deg, procedure.acceleration_g,
+                      self.params, guess=guess)
         return np.array(result.state), np.array(result.control), result.power_required_hp
 
     def at(self, t: float) -> tuple[np.ndarray, np.ndarray, float]:

@@ -22,12 +22,13 @@ Phases (``SimulatedState.phase``) and how each is flown:
   h = 0) and the delay is flown in the air; with "reject" it is
   procedure.GroundRejection: the ground roll going on at the procedure's
   acceleration through the delay, then ``braking`` at rules.BRAKING_G to a stop.
-  The decision is the one set (``set_decision``) when the engine fails; if none was set by then the takeoff is rejected (and so it is if
-  "continue" finds no lift-off trim at that speed: ``notes`` says so).
+  The decision is the one set (``set_decision``) when the engine fails; if
+  none was set by then the takeoff is rejected (and so it is if "continue"
+  finds no lift-off trim at that speed: ``notes`` says so).
 * ``continued_takeoff`` / ``rejected_takeoff`` -- after the delay the
   active reference (``set_reference``, a reference.FlightReference) is
   flown: its controls, linear in time between its points, plus the
-  tracking feedback below, integrated by RK4 substeps of the core's
+  tracking feedback (tracking.py), integrated by RK4 substeps of the core's
   equations of motion (dynamics.model(), eqs. 1-7) with the governor off:
   rotor speed a free state, power available by eq. (18).  A CTO ends
   (``climb_out``, ``done``) at the first instant at the screen height with the
@@ -48,28 +49,7 @@ and the sinking part of the velocity removed (no bounce, no friction;
 ``ground_contacts`` counts it).  The ground-roll phases have no such model
 at all, only the procedure's kinematics.
 
-Tracking feedback (a 50 Hz sampled-data law, held over each control
-period of at most CONTROL_PERIOD_S; errors are simulated minus reference,
-with hdot = u sin(theta) - w cos(theta), eq. 6)::
-
-    stick  = s_ref + K_theta (theta - theta_ref) + K_q (q - q_ref)
-    thrust = T_ref - K_h (h - h_ref) - K_hdot (hdot - hdot_ref)
-             [+ K_Omega (Omega - Omega_ref)  with governor "on" only]
-    nacelle = nacelle_ref (open loop)
-
-with the gains of TrackingGains: K_theta = 0.25 in/deg, K_q = 0.20 in/(deg/s),
-K_h = 150 lb/ft, K_hdot = 300 lb/(ft/s), K_Omega = 1400 lb/(rad/s).
-Positive stick pitches the nose down (dq'/ds = -0.16 rad/s^2 per in. at
-the nominal delay end), so these place the pitch error near 1.5 rad/s with
-damping 0.7 and the height error near 0.8 rad/s with damping 0.8
-(d h''/dT = 0.0045 ft/s^2 per lb).  Each control is clipped to its range
-(C_T limits at the current rotor speed, +-s_max, the nacelle range); rate
-limits are not imposed.  With governor "on" (a reference solved with the
-governor holding rotor speed within +-0.2 %) thrust also trades against
-rotor-speed error as a governor's collective would.
-
-Building the model, the trim table and the integrators takes a few seconds
-once per process; what a step costs: integrators.py.
+Building the model, the trim table and the integrators takes a few seconds once per process.
 """
 
 from __future__ import annotations
@@ -80,7 +60,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.parameters import ParameterError, Parameters
-from ..model.rotor import power_available, thrust_for_coefficient
+from ..model.rotor import power_available
 from ..model.states import DISTANCE, HEIGHT, PITCH, PITCH_RATE, ROTOR_SPEED, U, W, climb_rate_ft_s, ground_speed_ft_s
 from ..model.units import HP_TO_FT_LB_S, KNOT_TO_FT_S
 from ..takeoff.procedure import Braking, GroundRejection, TakeoffProcedure
@@ -90,21 +70,11 @@ from ..model.trim import TrimError
 from .integrators import delay_step, flight_outputs, flight_step
 from .nominal import FailureTrigger, NominalTakeoff
 from .reference import FlightReference
+from .tracking import TrackingGains, clipped, feedback
 
 CONTROL_PERIOD_S = 0.02  # longest interval between feedback updates; a longer step() is split
 REFERENCE_OVERRUN_S = 1.0  # a CTO short of the screen at the reference's end may go on this long
 MAX_STEP_S = 1.0
-
-
-@dataclass(frozen=True)
-class TrackingGains:
-    """The tracking feedback of the module docstring."""
-
-    pitch_in_per_deg: float = 0.25  # K_theta
-    pitch_rate_in_per_deg_s: float = 0.20  # K_q
-    height_lb_per_ft: float = 150.0  # K_h
-    climb_rate_lb_per_ft_s: float = 300.0  # K_hdot
-    rotor_speed_lb_per_rad_s: float = 1400.0  # K_Omega, governor "on" only
 
 
 @dataclass
@@ -279,8 +249,8 @@ class TakeoffSimulation:
         t_end = min(until, self._delay_end())
         duration = t_end - self._t
         if duration > 0.0:
-            p = np.r_[self._u[1], self._u[2], self._p_before, self._parameter_vector]
-            x, z = self._delay(self._x, self._z, self._t - self._fail_t, duration, p)
+            frozen = np.r_[self._u[1], self._u[2], self._p_before, self._parameter_vector]  # stick, nacelle, P
+            x, z = self._delay(self._x, self._z, self._t - self._fail_t, duration, frozen)
             self._x, self._z = np.array(x).ravel(), float(z)
             self._u = np.array([self._z * self.params.weight_lb / 2, self._u[1], self._u[2]])
             self._t = t_end
@@ -324,9 +294,9 @@ class TakeoffSimulation:
         else:
             x_ref, u_ref = ref.at(t0)
             self._track(x0, x_ref, ref)
-            correction = self._feedback(x0, x_ref)
-            u0 = self._clip(u_ref + correction, x0[ROTOR_SPEED])
-            u1 = self._clip(ref.at(until)[1] + correction, x0[ROTOR_SPEED])
+            correction = feedback(x0, x_ref, self.gains, self.governor)
+            u0 = clipped(u_ref + correction, x0[ROTOR_SPEED], self.params)
+            u1 = clipped(ref.at(until)[1] + correction, x0[ROTOR_SPEED], self.params)
         x1 = np.array(self._flight(x0, u0, u1, t0 - self._fail_t, duration, self._p_before,
                                    self._parameter_vector)).ravel()
         self._t, self._x, self._u = until, x1, u1
@@ -381,28 +351,6 @@ class TakeoffSimulation:
     def _finish(self, phase: str) -> None:
         self._phase, self._done, self._mode = phase, True, "finished"
         self.waiting_for_reference = False
-
-    # --- feedback ---------------------------------------------------------------------------------------------
-    def _feedback(self, x, x_ref) -> np.ndarray:
-        g = self.gains
-        deg = 180.0 / math.pi
-        stick = (g.pitch_in_per_deg * (x[PITCH] - x_ref[PITCH]) * deg
-                 + g.pitch_rate_in_per_deg_s * (x[PITCH_RATE] - x_ref[PITCH_RATE]) * deg)
-        thrust = (-g.height_lb_per_ft * (x[HEIGHT] - x_ref[HEIGHT])
-                  - g.climb_rate_lb_per_ft_s * (climb_rate_ft_s(x) - climb_rate_ft_s(x_ref)))
-        if self.governor == "on":  # a slow rotor sheds thrust, as a governor's collective would
-            thrust += g.rotor_speed_lb_per_rad_s * (x[ROTOR_SPEED] - x_ref[ROTOR_SPEED])
-        return np.array([thrust, stick, 0.0])
-
-    def _clip(self, control, rotor_speed) -> np.ndarray:
-        """Each control to its range: the C_T limits (32) at the current rotor speed, +-s_max, the nacelle's."""
-        params = self.params
-        low, high = (thrust_for_coefficient(limit * params.solidity, rotor_speed, params)
-                     for limit in (params.ct_min_over_sigma, params.ct_max_over_sigma))
-        return np.array([min(max(control[0], low), high),
-                         min(max(control[1], -params.stick_max_in), params.stick_max_in),
-                         min(max(control[2], math.radians(params.nacelle_min_deg)),
-                             math.radians(params.nacelle_max_deg))])
 
     def _track(self, x, x_ref, ref: FlightReference) -> None:
         if not 0.0 <= self._t - ref.start_time_s <= ref.end_s:

@@ -61,17 +61,17 @@ def pilot_delay_dae() -> ca.Function:
 
 def _pilot_delay_dae_sx() -> list[ca.Function]:
     m = model()
-    p, p_vector = m.parameters, m.parameter_vector
+    params, parameter_vector = m.parameters, m.parameter_vector
     x = ca.SX.sym("x", 7)
     thrust_share = ca.SX.sym("thrust_share")
     fixed = ca.SX.sym("fixed", 3)  # stick in, nacelle rad, power before failure hp
     t = ca.SX.sym("t")
-    thrust = thrust_share * p.weight_lb / 2
-    p_available = power_available(t, fixed[2], p)
-    motion = equations_of_motion(x, ca.vertcat(thrust, fixed[0], fixed[1]), p_available, p)
-    omega0 = p.rotor_speed_rad_s
-    governor = (motion.derivative[4] + p.governor_gain * (x[4] - omega0)) / omega0  # eq. (48), made 1/s-free
-    all_p = ca.vertcat(fixed, p_vector)
+    thrust = thrust_share * params.weight_lb / 2
+    p_available = power_available(t, fixed[2], params)
+    motion = equations_of_motion(x, ca.vertcat(thrust, fixed[0], fixed[1]), p_available, params)
+    omega0 = params.rotor_speed_rad_s
+    governor = (motion.derivative[4] + params.governor_gain * (x[4] - omega0)) / omega0  # eq. (48), made 1/s-free
+    all_p = ca.vertcat(fixed, parameter_vector)
     dae = ca.Function("pilot_delay_dae", [t, x, thrust_share, all_p], [motion.derivative, governor],
                       ["t", "x", "z", "p"], ["ode", "alg"])
     return [dae, dae.jacobian()]
