@@ -149,12 +149,13 @@ def procedure() -> dict:
     return answers
 
 
-def optimal() -> dict:
+def optimal(labels=tuple(OPTIMAL_CASES)) -> dict:
     from tiltrotor_advisor.model.parameters import Parameters
     from tiltrotor_advisor.optimal.case import solve_case
     from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
     answers = {}
-    for label, (values, governor) in OPTIMAL_CASES.items():
+    for label in labels:
+        values, governor = OPTIMAL_CASES[label]
         for problem in ("cto", "rto"):
             result = solve_case(problem, TakeoffProcedure(), Parameters().with_values(**values), governor=governor,
                                 check=False)
@@ -180,10 +181,28 @@ def decision() -> dict:
                            "allowed": result["allowed"], "margin_ft": result["margin_ft"]}}
     for entry in result["curve"]:
         answers[f"{entry['phase']}_{entry['failure_distance_ft']:.1f}ft"] = {
+            "phase": entry["phase"], "failure_distance_ft": entry["failure_distance_ft"],
             "height_ft": entry["height_ft"], "speed_kn": entry["speed_kn"], "cto_status": entry["cto_status"],
             "cto_runway_ft": entry["cto_runway_ft"], "rto_status": entry["rto_status"],
             "rto_runway_ft": entry["rto_runway_ft"]}
     return answers
+
+
+def decision_from_the_reference_curve(runway_available_ft: float = 1000.0) -> dict:
+    """The decision rule (optimal/decision_rule.py) applied to the stored curve: the stored decision again."""
+    from tiltrotor_advisor.optimal.decision_rule import decide
+    stored_answers = stored()["groups"]["decision"]["answers"]
+    curve = [{"phase": e["phase"], "failure_distance_ft": e["failure_distance_ft"], "height_ft": e["height_ft"],
+              "speed_kn": e["speed_kn"], "cto_runway_ft": e["cto_runway_ft"], "rto_runway_ft": e["rto_runway_ft"],
+              "cto_status": e["cto_status"], "rto_status": e["rto_status"]}
+             for key, e in stored_answers.items() if key != "nominal"]
+    curve.sort(key=lambda e: e["failure_distance_ft"])
+    result = decide(curve, runway_available_ft)
+    return {"nominal": {"tdp_distance_ft": result["tdp"]["distance_ft"], "tdp_height_ft": result["tdp"]["height_ft"],
+                        "tdp_speed_kn": result["tdp"]["speed_kn"], "tdp_phase": result["tdp"]["phase"],
+                        "field_length_required_ft": result["field_length_required_ft"],
+                        "balanced_field_length_ft": result["balanced_field_length_ft"],
+                        "allowed": result["allowed"], "margin_ft": result["margin_ft"]}}
 
 
 def demo_answers(result: dict) -> dict:

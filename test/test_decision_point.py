@@ -9,7 +9,8 @@ import sys
 import pytest
 
 from tiltrotor_advisor.cli import main
-from tiltrotor_advisor.optimal.decision import decide, failure_cases, ground_rto_runway_ft
+from tiltrotor_advisor.optimal.decision import failure_cases, ground_rto_runway_ft
+from tiltrotor_advisor.optimal.decision_rule import decide
 from spec import BRAKING_G, GRAVITY_FT_S2, KNOT_FT_S as KNOT_TO_FT_S, PILOT_DELAY_S
 from tiltrotor_advisor.model.parameters import Parameters
 from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure

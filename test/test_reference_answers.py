@@ -29,6 +29,22 @@ def test_the_answers_are_unchanged(group):
     assert not problems, "\n".join(problems)
 
 
+def test_the_nominal_takeoffs_are_unchanged():
+    """The first and cheapest check of the optimiser: the nominal CTO and RTO (two solves from the profile guess)."""
+    actual = reference_answers.optimal(labels=("nominal",))
+    expected = {key: STORED["optimal"]["answers"][key] for key in actual}
+    problems = reference_answers.differences("optimal", expected, actual)
+    assert not problems, "\n".join(problems)
+
+
+def test_the_decision_rule_gives_the_reference_decision_from_the_reference_curve():
+    """The decision rule alone, on the stored CTO and RTO curve: the stored TDP, field lengths and verdict."""
+    expected = {"nominal": STORED["decision"]["answers"]["nominal"]}
+    problems = reference_answers.differences("decision", expected,
+                                             reference_answers.decision_from_the_reference_curve())
+    assert not problems, "\n".join(problems)
+
+
 def test_the_comparison_catches_a_moved_answer():
     """The check itself: a value just outside the tolerance, a changed status and a lost answer are all seen."""
     expected = {"case": {"runway_ft": 700.0, "status": "optimal"}, "other": {"runway_ft": 1.0}}

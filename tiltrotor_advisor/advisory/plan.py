@@ -22,7 +22,8 @@ from ..model.compiled import digest_of, plan_cache_dir, source_files
 from ..model.parameters import Parameters
 from ..model.trajectory import Trajectory
 from ..model.units import KNOT_TO_FT_S
-from ..optimal.decision import decide, decision_curve
+from ..optimal.decision import decision_curve
+from ..optimal.decision_rule import decide
 from ..takeoff.procedure import GroundRejection, Kinematics, TakeoffProcedure
 from ..takeoff.rules import CTO, PROBLEMS, RTO
 

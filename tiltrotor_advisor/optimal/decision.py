@@ -11,16 +11,11 @@ Failure points run along the whole nominal takeoff (MODEL.md section 6):
 * in the climb, at heights h_0 from 0 (lift-off) up: the optimal CTO and
   RTO of the paper.
 
-The decision: reject a failure at or before the TDP, continue after it.
-For a TDP at point k the field length required is the longest of every RTO
-up to k and every CTO after it, over failures up to the screen height
-(rules.SCREEN_HEIGHT_FT); the TDP minimises it.  The balanced field length
-is where the CTO and RTO curves cross.
+From the CTO and RTO runway at every point, decision_rule.py takes the decision.
 """
 
 from __future__ import annotations
 
-import math
 import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -33,7 +28,8 @@ from ..model.trim import TrimError
 from ..model.units import KNOT_TO_FT_S
 from ..takeoff.pilot_delay import initial_condition
 from ..takeoff.procedure import GroundRejection, Kinematics, TakeoffProcedure, failure_point
-from ..takeoff.rules import BRAKING_G, CTO, RTO, SCREEN_HEIGHT_FT, TDP_TIE_FT
+from ..takeoff.rules import BRAKING_G, CTO, RTO
+from .decision_rule import decide
 
 GROUND_CTO_MAX_ITERATIONS = 300  # feasible ground CTOs take 11-25 warm iterations, infeasibility verdicts 140-500
 DEFAULT_GROUND_SPEEDS_KN = (20.0, 24.0, 28.0, 31.0, 34.0, 36.0, 38.0, 39.0)
@@ -234,66 +230,6 @@ def _entries(cases, procedure, params, cto, rto) -> list[dict]:
              "speed_kn": c.speed_kn, "cto_runway_ft": cto[i]["runway_ft"], "rto_runway_ft": rto[i]["runway_ft"],
              "cto_status": cto[i]["status"], "rto_status": rto[i]["status"], "cto": cto[i], "rto": rto[i]}
             for i, c in enumerate(cases)]
-
-
-def _needed(entry: dict, problem: str) -> float:
-    value = entry[f"{problem}_runway_ft"]
-    return value if entry[f"{problem}_status"] == "optimal" and value is not None else math.inf
-
-
-def decide(curve: list[dict], runway_available_ft: float | None = None) -> dict:
-    """TDP, field length required, balanced field length and, for a runway available, the verdict.
-
-    Failures up to the 35 ft screen height count, the one at 35 ft included (the CTO runway grows
-    towards it, so leaving it out would make the answer depend on the spacing of the points); above
-    it the takeoff is complete (those points stay in the curve for information).
-    """
-    curve = [e for e in curve if e["height_ft"] <= SCREEN_HEIGHT_FT]
-    n = len(curve)
-    rto = np.array([_needed(e, RTO) for e in curve])
-    cto = np.array([_needed(e, CTO) for e in curve])
-    required = []
-    for k in range(-1, n):  # k = -1: continue after any failure; k = n - 1: reject any
-        reject = float(rto[:k + 1].max()) if k >= 0 else 0.0
-        go = float(cto[k + 1:].max()) if k < n - 1 else 0.0
-        required.append(max(reject, go))
-    best = min(required)
-    tdp = None
-    if math.isfinite(best):
-        # every TDP within TDP_TIE_FT of the least field length does as well: take the most balanced of them
-        window = [k for k, r in zip(range(-1, n), required) if r <= best + TDP_TIE_FT and k >= 0]
-        if window:
-            best_k = min(window, key=lambda k: abs(cto[min(k + 1, n - 1)] - rto[k])
-                         if np.isfinite(cto[min(k + 1, n - 1)] - rto[k]) else math.inf)
-            point = curve[best_k]
-            tdp = {"distance_ft": point["failure_distance_ft"], "height_ft": point["height_ft"],
-                   "speed_kn": point["speed_kn"], "phase": point["phase"],
-                   "rule": "reject a failure at or before this point, continue after it",
-                   "window": {"from_distance_ft": curve[window[0]]["failure_distance_ft"],
-                              "to_distance_ft": curve[window[-1]]["failure_distance_ft"]}}
-        else:
-            point = curve[0]
-            tdp = {"distance_ft": point["failure_distance_ft"], "height_ft": point["height_ft"],
-                   "speed_kn": point["speed_kn"], "phase": point["phase"],
-                   "rule": "continue after a failure anywhere from the first point on"}
-    balanced = None
-    with np.errstate(invalid="ignore"):  # inf - inf: neither possible there
-        difference = cto - rto
-    for j in range(n - 1):
-        a, b = difference[j], difference[j + 1]
-        if np.isfinite(a) and np.isfinite(b) and a * b <= 0 and a != b:
-            s = a / (a - b)
-            balanced = float(cto[j] + s * (cto[j + 1] - cto[j]))
-            break
-    result = {"tdp": tdp, "field_length_required_ft": float(best) if math.isfinite(best) else None,
-              "balanced_field_length_ft": balanced, "runway_available_ft": runway_available_ft,
-              "allowed": None, "margin_ft": None}
-    if runway_available_ft is not None and result["field_length_required_ft"] is not None:
-        result["margin_ft"] = float(runway_available_ft - result["field_length_required_ft"])
-        result["allowed"] = bool(result["margin_ft"] >= 0.0)
-    elif runway_available_ft is not None:
-        result["allowed"] = False
-    return result
 
 
 def takeoff_decision(params: Parameters, runway_available_ft: float | None = None, governor: str = "off",
