@@ -1,0 +1,189 @@
+"""Mutation testing of the model and optimal-control core with cosmic-ray: how many mutants the tests kill.
+
+Run: make mutation                  (all groups, two at a time; hours: see docs/testing.md)
+     .venv/bin/python bench/mutation.py [--groups model optimal rule] [--jobs 2] [--out bench/mutation_results.json]
+
+Each group mutates some modules and runs a fast subset of the tests against every mutant, each in a fresh
+interpreter (so no cache built by the unmutated code survives into a mutant's run) with TILTROTOR_COMPILE=0
+(CasADi's interpreter: a compile per mutant would take longer than its tests).  The mutants are made in a
+clone of the committed tree (uncommitted changes are not tested), never in this checkout.  The operators
+are cosmic-ray's, minus those that only ever crash on this code or say nothing about it (bitwise operators
+on floats, `is` comparisons of numbers, decorator removal; OPERATORS_LEFT_OUT); a line marked
+`# pragma: no mutate` is left alone (none is today).  Prints the score per module and writes every
+survivor, with its diff, to --out; docs/testing.md explains each survivor or names the test that kills it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+PYTEST = "python -m pytest -x -q -p no:cacheprovider"
+GROUPS = {
+    "model": {
+        "modules": ["model/dynamics.py", "model/rotor.py", "model/aerodynamics.py", "model/trim.py"],
+        "tests": ["test/test_reference_answers.py::test_the_answers_are_unchanged[equations_of_motion]",
+                  "test/test_reference_answers.py::test_the_answers_are_unchanged[trim]",
+                  "test/test_reference_answers.py::test_the_answers_are_unchanged[procedure]",
+                  "test/test_dynamics.py", "test/test_rotor.py", "test/test_aerodynamics.py", "test/test_trim.py",
+                  "test/test_power_breakdown.py", "test/test_takeoff.py",
+                  "test/test_reference_answers.py::test_the_answers_are_unchanged[power_curve]",
+                  "test/test_reference_answers.py::test_the_nominal_takeoffs_are_unchanged"],
+        "timeout_s": 300.0,
+    },
+    "optimal": {
+        "modules": ["optimal/transcription.py", "optimal/problems.py", "takeoff/rules.py"],
+        "tests": ["test/test_reference_answers.py::test_the_nominal_takeoffs_are_unchanged",
+                  "test/test_optimal_takeoff.py",
+                  "test/test_reference_answers.py::test_the_decision_rule_gives_the_reference_decision_from_the_"
+                  "reference_curve",
+                  "test/test_reference_answers.py::test_the_answers_are_unchanged[optimal]"],
+        "timeout_s": 600.0,
+    },
+    "rule": {
+        "modules": ["optimal/decision_rule.py"],
+        "tests": ["test/test_reference_answers.py::test_the_decision_rule_gives_the_reference_decision_from_the_"
+                  "reference_curve",
+                  "test/test_decision_point.py::test_tdp_balances_a_falling_cto_against_a_rising_rto",
+                  "test/test_decision_point.py::test_a_continued_takeoff_that_is_not_possible_must_be_rejected",
+                  "test/test_decision_point.py::test_failures_above_the_screen_height_do_not_count"],
+        "timeout_s": 120.0,
+    },
+}
+# Operators left out, with why: bitwise operators and floor division or modulo on floats and CasADi
+# expressions only ever raise (a TypeError for an SX, a meaningless number for a float) and so would only pad
+# the score; `is` / `is not` between numbers is not arithmetic; the decorators are lru_cache and dataclass.
+OPERATORS_LEFT_OUT = [r"core/ReplaceBinaryOperator_.*_(BitOr|BitAnd|BitXor|LShift|RShift|FloorDiv|Mod)$",
+                      r"core/ReplaceBinaryOperator_(BitOr|BitAnd|BitXor|LShift|RShift|FloorDiv|Mod)_.*",
+                      r"core/ReplaceComparisonOperator_.*_(Is|IsNot)$",
+                      r"core/ReplaceComparisonOperator_(Is|IsNot)_.*",
+                      r"core/ReplaceUnaryOperator_.*_(Invert|Not)$", r"core/ReplaceUnaryOperator_Delete_Invert",
+                      r"core/RemoveDecorator"]
+
+
+def _config(group: dict, clone: Path) -> str:
+    modules = ", ".join(f'"tiltrotor_advisor/{m}"' for m in group["modules"])
+    tests = " ".join(group["tests"])
+    excluded = ", ".join(json.dumps(pattern) for pattern in OPERATORS_LEFT_OUT)
+    return (f'[cosmic-ray]\nmodule-path = [{modules}]\ntimeout = {group["timeout_s"]}\nexcluded-modules = []\n'
+            f'test-command = "{PYTEST} {tests}"\n\n[cosmic-ray.distributor]\nname = "local"\n\n'
+            f'[cosmic-ray.filters.operators-filter]\nexclude-operators = [{excluded}]\n')
+
+
+def _environment(clone: Path) -> dict:
+    environment = dict(os.environ)
+    environment.update(TILTROTOR_COMPILE="0", TILTROTOR_CACHE_DIR=str(clone / ".cache"),
+                       TILTROTOR_PLAN_CACHE_DIR=str(clone / ".cache" / "plans"), PYTHONPATH=str(clone),
+                       PATH=f"{BIN}{os.pathsep}{environment.get('PATH', '')}", PYTHONDONTWRITEBYTECODE="1")
+    return environment
+
+
+def run_group(name: str, work: Path, log) -> dict:
+    group = GROUPS[name]
+    clone = work / name
+    if clone.exists():
+        shutil.rmtree(clone)
+    subprocess.run(["git", "clone", "--quiet", "--local", str(ROOT), str(clone)], check=True)
+    config, session = clone / "mutation.toml", clone / "mutation.sqlite"
+    config.write_text(_config(group, clone))
+    environment = _environment(clone)
+
+    def step(*command):
+        log(f"[{name}] {' '.join(command)}")
+        return subprocess.run(command, cwd=clone, env=environment, check=True, capture_output=True, text=True)
+
+    started = time.perf_counter()
+    step(str(BIN / "cosmic-ray"), "init", str(config), str(session))
+    step(str(BIN / "cr-filter-operators"), str(session), str(config))
+    step(str(BIN / "cr-filter-pragma"), str(session))
+    baseline = subprocess.run(f"{PYTEST} {' '.join(group['tests'])}", shell=True, cwd=clone, env=environment,
+                              capture_output=True, text=True)
+    if baseline.returncode != 0:
+        raise RuntimeError(f"[{name}] the tests fail without any mutation:\n{baseline.stdout[-3000:]}")
+    step(str(BIN / "cosmic-ray"), "exec", str(config), str(session))
+    dump = step(str(BIN / "cosmic-ray"), "dump", str(session)).stdout
+    return {"group": name, "modules": group["modules"], "tests": group["tests"],
+            "wall_time_s": time.perf_counter() - started, **_summarise(dump)}
+
+
+def _summarise(dump: str) -> dict:
+    per_module: dict = {}
+    survivors = []
+    for line in dump.splitlines():
+        item, result = json.loads(line)
+        if result is None:
+            continue
+        mutation = item["mutations"][0]
+        module = mutation["module_path"].removeprefix("tiltrotor_advisor/")
+        counts = per_module.setdefault(module, {"mutants": 0, "killed": 0, "survived": 0, "timeout": 0,
+                                                "incompetent": 0, "skipped": 0})
+        counts["mutants"] += 1
+        worker, test = result["worker_outcome"], result["test_outcome"]
+        if worker == "skipped":
+            counts["skipped"] += 1
+        elif worker == "timeout":
+            counts["timeout"] += 1
+        elif test == "incompetent" or worker not in ("normal",):
+            counts["incompetent"] += 1
+        elif test == "killed":
+            counts["killed"] += 1
+        else:
+            counts["survived"] += 1
+            survivors.append({"module": module, "line": mutation["start_pos"][0], "operator": mutation["operator_name"],
+                              "occurrence": mutation["occurrence"], "diff": result.get("diff", "")})
+    total = {key: sum(m[key] for m in per_module.values()) for key in
+             ("mutants", "killed", "survived", "timeout", "incompetent", "skipped")}
+    for counts in [*per_module.values(), total]:
+        tested = counts["killed"] + counts["survived"] + counts["timeout"]
+        counts["score"] = (counts["killed"] + counts["timeout"]) / tested if tested else None
+    return {"per_module": per_module, "total": total, "survivors": survivors}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--groups", nargs="+", default=list(GROUPS), choices=list(GROUPS))
+    parser.add_argument("--jobs", type=int, default=2, help="groups run at once (each one mutant at a time)")
+    parser.add_argument("--work", default=None, help="folder for the clones (default: a temporary one)")
+    parser.add_argument("--out", default=str(ROOT / "bench" / "mutation_results.json"))
+    args = parser.parse_args()
+    if shutil.which("git") is None or not (BIN / "cosmic-ray").exists():
+        print("bench/mutation.py needs git and cosmic-ray in this venv (make mutation installs it)", file=sys.stderr)
+        return 2
+    work = Path(args.work or tempfile.mkdtemp(prefix="tiltrotor_mutation_"))
+    work.mkdir(parents=True, exist_ok=True)
+
+    def log(text):
+        print(text, file=sys.stderr, flush=True)
+
+    started = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        results = list(pool.map(lambda name: run_group(name, work, log), args.groups))
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True).stdout.strip()
+    report = {"commit": commit, "wall_time_s": time.perf_counter() - started, "groups": results,
+              "operators_left_out": OPERATORS_LEFT_OUT}
+    Path(args.out).write_text(json.dumps(report, indent=1) + "\n")
+    print(f"mutation testing of {commit}, {report['wall_time_s'] / 60:.0f} min")
+    print("| module | mutants | killed | timed out | survived | score |")
+    print("|---|---|---|---|---|---|")
+    for group in results:
+        for module, c in {**group["per_module"], f"{group['group']} (all)": group["total"]}.items():
+            score = f"{100 * c['score']:.1f} %" if c["score"] is not None else "-"
+            print(f"| {module} | {c['mutants'] - c['skipped']} | {c['killed']} | {c['timeout']} | {c['survived']} "
+                  f"| {score} |")
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
