@@ -56,7 +56,8 @@ GROUPS = {
                   "reference_curve",
                   "test/test_decision_point.py::test_tdp_balances_a_falling_cto_against_a_rising_rto",
                   "test/test_decision_point.py::test_a_continued_takeoff_that_is_not_possible_must_be_rejected",
-                  "test/test_decision_point.py::test_failures_above_the_screen_height_do_not_count"],
+                  "test/test_decision_point.py::test_failures_above_the_screen_height_do_not_count",
+                  "test/test_decision_rule.py"],
         "timeout_s": 120.0,
     },
 }

@@ -29,21 +29,20 @@ def decide(curve: list[dict], runway_available_ft: float | None = None) -> dict:
     """
     curve = [e for e in curve if e["height_ft"] <= SCREEN_HEIGHT_FT]
     n = len(curve)
-    rto = np.array([_needed(e, RTO) for e in curve])
-    cto = np.array([_needed(e, CTO) for e in curve])
-    required = []
-    for k in range(-1, n):  # k = -1: continue after any failure; k = n - 1: reject any
-        reject = float(rto[:k + 1].max()) if k >= 0 else 0.0
-        go = float(cto[k + 1:].max()) if k < n - 1 else 0.0
-        required.append(max(reject, go))
+    rto = np.array([_needed(e, RTO) for e in curve], dtype=float)
+    cto = np.array([_needed(e, CTO) for e in curve], dtype=float)
+    # a TDP at point k: reject the failures at points 0..k, continue after them (k = -1: continue after any
+    # failure, k = n - 1: reject any); the field length it needs is the longest of those runways
+    required = [float(max(np.max(rto[:k + 1], initial=-math.inf), np.max(cto[k + 1:], initial=-math.inf)))
+                for k in range(-1, n)]
     best = min(required)
     tdp = None
     if math.isfinite(best):
         # every TDP within TDP_TIE_FT of the least field length does as well: take the most balanced of them
         window = [k for k, r in zip(range(-1, n), required) if r <= best + TDP_TIE_FT and k >= 0]
         if window:
-            best_k = min(window, key=lambda k: abs(cto[min(k + 1, n - 1)] - rto[k])
-                         if np.isfinite(cto[min(k + 1, n - 1)] - rto[k]) else math.inf)
+            # balance: the first continued CTO against the last rejected RTO (rejecting all: the last point's)
+            best_k = min(window, key=lambda k: abs(cto[min(k + 1, n - 1)] - rto[k]))
             point = curve[best_k]
             tdp = {"distance_ft": point["failure_distance_ft"], "height_ft": point["height_ft"],
                    "speed_kn": point["speed_kn"], "phase": point["phase"],
