@@ -7,9 +7,8 @@ Each group mutates some modules and runs a fast subset of the tests against ever
 interpreter (so no cache built by the unmutated code survives into a mutant's run) with TILTROTOR_COMPILE=0
 (CasADi's interpreter: a compile per mutant would take longer than its tests).  The mutants are made in a
 clone of the committed tree (uncommitted changes are not tested), never in this checkout.  The operators
-are cosmic-ray's, minus those that only ever crash on this code or say nothing about it (bitwise operators
-on floats, `is` comparisons of numbers, decorator removal; OPERATORS_LEFT_OUT); a line marked
-`# pragma: no mutate` is left alone (none is today).  Prints the score per module and writes every
+are cosmic-ray's, one replacement per arithmetic operator and comparison (OPERATORS_LEFT_OUT says which
+and why); a line marked `# pragma: no mutate` is left alone (none is today).  Prints the score per module and writes every
 survivor, with its diff, to --out; docs/testing.md explains each survivor or names the test that kills it.
 """
 
@@ -61,14 +60,18 @@ GROUPS = {
         "timeout_s": 120.0,
     },
 }
-# Operators left out, with why: bitwise operators and floor division or modulo on floats and CasADi
-# expressions only ever raise (a TypeError for an SX, a meaningless number for a float) and so would only pad
-# the score; `is` / `is not` between numbers is not arithmetic; the decorators are lru_cache and dataclass.
-OPERATORS_LEFT_OUT = [r"core/ReplaceBinaryOperator_.*_(BitOr|BitAnd|BitXor|LShift|RShift|FloorDiv|Mod)$",
-                      r"core/ReplaceBinaryOperator_(BitOr|BitAnd|BitXor|LShift|RShift|FloorDiv|Mod)_.*",
-                      r"core/ReplaceComparisonOperator_.*_(Is|IsNot)$",
-                      r"core/ReplaceComparisonOperator_(Is|IsNot)_.*",
-                      r"core/ReplaceUnaryOperator_.*_(Invert|Not)$", r"core/ReplaceUnaryOperator_Delete_Invert",
+# The operators: each arithmetic operator, comparison and unary minus gets the one replacement a slip of the
+# pen makes (+ <-> -, * <-> /, ** -> *; < <-> <=, > <-> >=, == <-> !=; -x -> x), as mutmut makes them, and
+# every number, boolean, `and`/`or`, `if`, loop and exception handler gets cosmic-ray's own mutants.  Left
+# out: cosmic-ray's other binary replacements (the bitwise ones, floor division and modulo only ever raise on
+# CasADi expressions and floats, and the rest say the same as the one kept, four times as slowly), `is`
+# comparisons of numbers, bit inversion and `not` of numbers, and removing the lru_cache / dataclass
+# decorators.
+KEPT_REPLACEMENTS = ("Add_Sub", "Sub_Add", "Mul_Div", "Div_Mul", "Pow_Mul")
+KEPT_COMPARISONS = ("Lt_LtE", "LtE_Lt", "Gt_GtE", "GtE_Gt", "Eq_NotEq", "NotEq_Eq")
+OPERATORS_LEFT_OUT = [rf"core/ReplaceBinaryOperator_(?!({'|'.join(KEPT_REPLACEMENTS)})$)",
+                      rf"core/ReplaceComparisonOperator_(?!({'|'.join(KEPT_COMPARISONS)})$)",
+                      r"core/ReplaceUnaryOperator_(?!(Delete_USub|Delete_Not)$)",
                       r"core/RemoveDecorator"]
 
 

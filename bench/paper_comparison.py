@@ -41,15 +41,15 @@ def main():
                 started = time.perf_counter()
                 result = solve_case(kind, TakeoffProcedure(), Parameters().with_values(**values), governor=governor,
                                     transcription=transcription)
-                row[kind] = {"status": result["status"], "runway_ft": result["runway_ft"], "paper_ft": paper,
-                             "difference_percent": None if result["runway_ft"] is None else
-                             100.0 * (result["runway_ft"] - paper) / paper,
-                             "iterations": result["iterations"], "start": result["start"],
-                             "starts": result["starts"], "wall_time_s": time.perf_counter() - started,
-                             "max_resimulation_error_ft": result["max_resimulation_error_ft"],
-                             "terminal": result["terminal"],
-                             "rotor_speed_range": [min(result["trajectory"]["omega_rad_s"]) / 61.68,
-                                                   max(result["trajectory"]["omega_rad_s"]) / 61.68]}
+                omega_ratio = result.trajectory["rotor_speed_rad_s"] / Parameters().rotor_speed_rad_s
+                row[kind] = {"status": result.status, "runway_ft": result.runway_ft, "paper_ft": paper,
+                             "difference_percent": None if result.runway_ft is None else
+                             100.0 * (result.runway_ft - paper) / paper,
+                             "iterations": result.iterations, "start": result.start,
+                             "starts": result.starts, "wall_time_s": time.perf_counter() - started,
+                             "max_resimulation_error_ft": result.max_resimulation_error_ft,
+                             "terminal": result.terminal,
+                             "rotor_speed_range": [float(omega_ratio.min()), float(omega_ratio.max())]}
             rows.append(row)
             print(json.dumps({"case": name, "transcription": transcription,
                               "cto": row["cto"]["runway_ft"], "rto": row["rto"]["runway_ft"]}), flush=True)

@@ -2,7 +2,7 @@
 
 Run: .venv/bin/python bench/ros_latency.py   (part of `make bench`)
 The advisor node runs as its own process; this process publishes aircraft states at 50 Hz along the
-nominal takeoff (the flight_simulation core, no failure) and times each advisory from the state's
+nominal takeoff (the simulation core, no failure) and times each advisory from the state's
 header stamp (publish time) to its arrival here; then it publishes a failure state and times the active
 reference trajectory's arrival.  Each failure needs a fresh advisor (it re-plans once), so the re-plan
 figure is over FAILURE_HEIGHTS_FT, one advisor each.
@@ -41,7 +41,7 @@ def _failure_state(height_ft: float):
     from tiltrotor_advisor.model.parameters import Parameters
     from tiltrotor_advisor.advisory.planner_process import warm_up_request
     from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
-    from tiltrotor_advisor.advisory.plan import CONTINUE
+    from tiltrotor_advisor.takeoff.rules import CONTINUE
     request = warm_up_request(TakeoffProcedure(failure_height_ft=height_ft), Parameters(), CONTINUE, 100)
     return SimpleNamespace(time_s=request.time_s, state=request.state, control=request.control,
                            power_available_hp=request.power_before_failure_hp,
@@ -53,7 +53,7 @@ def _failure_state(height_ft: float):
 def _run_advisor(environment, logs: Path, index: int, states: list, failure_height_ft: float) -> dict:
     import rclpy
     from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
-    from tiltrotor_advisor.nodes.advisor import LATCHED, STREAM
+    from tiltrotor_advisor.nodes.qos import LATCHED, STREAM
     from tiltrotor_advisor.nodes.conversion import state_message
     from tiltrotor_advisor.nodes.harness import Collector, start_node, stop_process
     log = logs / f"advisor_{index}.log"
@@ -69,15 +69,15 @@ def _run_advisor(environment, logs: Path, index: int, states: list, failure_heig
                 raise RuntimeError("the advisor did not become ready:\n" + log.read_text())
             collector.publish("/tiltrotor/state", state_message(states[0], clock.now().to_msg()))
             time.sleep(0.05)
-        time.sleep(0.5)
         first = len(collector.received("/tiltrotor/advisory"))
         period = 0.02
         next_time = time.monotonic()
         for simulated in states:
             collector.publish("/tiltrotor/state", state_message(simulated, clock.now().to_msg()))
             next_time += period
-            time.sleep(max(0.0, next_time - time.monotonic()))
-        time.sleep(0.3)
+            time.sleep(max(0.0, next_time - time.monotonic()))  # the 50 Hz pace of the simulator
+        collector.wait_for("/tiltrotor/advisory", lambda m: m.state_time_s == states[-1].time_s, after=first,
+                           timeout_s=10.0)  # the last state answered
         arrived = [(wall, m) for _, wall, m in collector.received_with_times("/tiltrotor/advisory")[first:]
                    if m.status == Advisory.STATUS_OK]
         latencies = [(wall - (m.state_stamp.sec * 10 ** 9 + m.state_stamp.nanosec)) / 1e6 for wall, m in arrived]

@@ -24,13 +24,15 @@ def _command(jobs: int) -> tuple[float, dict]:
 def main() -> dict:
     command_wall, result = _command(2)  # the command's default on this 2-core machine
     command_wall_1, result_1 = _command(1)
-    from tiltrotor_advisor.optimal.decision import takeoff_decision
     from tiltrotor_advisor.model.parameters import Parameters
-    # the same neighbour (14,000 -> 14,100 lb) both ways; each run warms its chains at 14,000 lb first
-    takeoff_decision(Parameters(), jobs=1)
-    again_1 = takeoff_decision(Parameters().with_values(weight_lb=14100.0), 1000.0, jobs=1)
-    takeoff_decision(Parameters(), jobs=2)
-    again = takeoff_decision(Parameters().with_values(weight_lb=14100.0), 1000.0, jobs=2)
+    from tiltrotor_advisor.optimal.decision import DecisionAnalysis
+    # the same neighbour (14,000 -> 14,100 lb) both ways: one DecisionAnalysis each, its chains warmed at 14,000 lb
+    with DecisionAnalysis(jobs=1) as analysis:
+        analysis.decision(Parameters())
+        again_1 = analysis.decision(Parameters().with_values(weight_lb=14100.0), 1000.0)
+    with DecisionAnalysis(jobs=2) as analysis:
+        analysis.decision(Parameters())
+        again = analysis.decision(Parameters().with_values(weight_lb=14100.0), 1000.0)
     figures = {"command_wall_s": command_wall, "command_wall_s_jobs_1": command_wall_1,
                "points": len(result["curve"]), "solves": result["solves"],
                "curve_s_in_fresh_process": result["wall_time_s"],

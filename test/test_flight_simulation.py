@@ -1,4 +1,4 @@
-"""The closed-loop takeoff simulation (flight_simulation.py): procedure, delay, references, braking, inputs.
+"""The closed-loop takeoff simulation (simulation/): procedure, delay, references, braking, inputs.
 
 The CTO and RTO references are the nominal optimal solutions (optimal.case.solve_case); with the compiled model
 cached that is about a second each, the first run on a machine compiles for a few tens of seconds.
@@ -140,7 +140,7 @@ def test_with_the_governor_on_the_governed_cto_is_flown_too():
 
 
 @pytest.mark.parametrize("decision", ["reject", None])
-def test_ground_roll_rejection_stops_where_decision_point_says(decision):
+def test_ground_roll_rejection_stops_where_the_decision_analysis_says(decision):
     procedure, params = TakeoffProcedure(), Parameters()
     case = next(c for c in failure_cases(procedure) if c.phase == "ground" and c.speed_kn == 36.0)
     sim = TakeoffSimulation(params, procedure, FailureTrigger(distance_ft=case.distance_ft))
@@ -165,7 +165,7 @@ def test_ground_roll_rejection_stops_where_decision_point_says(decision):
 def test_ground_roll_continuation_lifts_off_at_the_failure_speed():
     procedure, params = TakeoffProcedure(), Parameters()
     case = next(c for c in failure_cases(procedure) if c.phase == "ground" and c.speed_kn == 36.0)
-    initial = initial_condition(case.procedure, params)  # decision_point.py's CTO start
+    initial = initial_condition(case.procedure, params)  # the decision analysis' ground CTO start
     sim = TakeoffSimulation(params, procedure, FailureTrigger(time_s=case.speed_kn * KNOT_TO_FT_S
                                                               / (procedure.acceleration_g * GRAVITY_FT_S2)))
     sim.set_decision("continue")

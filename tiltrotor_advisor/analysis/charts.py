@@ -1,7 +1,7 @@
 """Flight-manual charts: field length and TDP against weight and ambient, and the maximum weight for a runway.
 
 Every number is solved: a point of the chart is a full takeoff-decision
-analysis (decision_point.py) at that weight and ambient (atmosphere.py); the
+analysis (optimal/decision.py) at that weight and ambient (model/atmosphere.py); the
 maximum gross weight for a runway available is the root of
 field_length_required(W) = runway (Brent's method, 25 lb), bracketed by the
 chart's own weights and the 10,000-16,000 lb limits.
@@ -113,7 +113,7 @@ def maximum_weight(query: MaxWeightQuery, analysis=None, evaluate=None) -> dict:
 
 def charts_markdown(points: list[dict], limits: list[dict], command: str) -> str:
     lines = ["# Flight-manual charts", "", f"Command: `{command}`. Power available scales with the density ratio "
-             "(atmosphere.py); every value is solved (decision_point.py).", "",
+             "(model/atmosphere.py); every value is solved (optimal/decision.py).", "",
              "## Field length required and TDP", "",
              "| ambient | weight lb | field length required ft | balanced field length ft | TDP | status |",
              "|---|---|---|---|---|---|"]

@@ -6,7 +6,7 @@ subscriptions match its state topic, so that the whole takeoff is advised
 and recorded.
 It injects the engine failure given by parameter, takes the advisor's
 decision (needed for a failure on the ground roll) and, after the pilot
-delay, flies the active reference it receives (flight_simulation.py holds
+delay, flies the active reference it receives (simulation/ holds
 the feedback law).  When the takeoff is over (climb-out or stopped) it
 publishes for ``hold_after_done_s`` more and, with ``exit_when_done``, exits.
 """

@@ -72,7 +72,7 @@ def ground_rto_runway_ft(case: FailureCase, procedure: TakeoffProcedure, params:
 
 def _solve(problem, case, params, governor, warm, check, keep=False, max_iterations=None):
     """(summary, warm start for the next point): from the neighbour's solution; if that fails, from the profile
-    guess; the first point of a chain with both starts of solve.py.  ``keep``: the summary also holds the
+    guess; the first point of a chain with both starts of case.py.  ``keep``: the summary also holds the
     trajectory and the warm start (for the advisor, which flies and re-plans from them)."""
     from .case import solve_case
     try:

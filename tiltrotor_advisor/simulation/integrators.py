@@ -51,7 +51,7 @@ def flight_step() -> ca.Function:
 
 @lru_cache(maxsize=None)
 def delay_step() -> ca.Function:
-    """RK4 of takeoff.py's pilot-delay DAE (the one its IDAS integrator integrates), thrust by Newton at each stage.
+    """RK4 of pilot_delay.py's pilot-delay DAE (the one its IDAS integrator integrates), thrust by Newton at each stage.
 
     (x0, z0 guess, time since failure at the start, duration, p = [stick, nacelle, P before hp, parameters])
     -> (x1, z1) with z = thrust / (W/2).

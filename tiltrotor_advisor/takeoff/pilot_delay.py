@@ -53,8 +53,8 @@ def pilot_delay_dae() -> ca.Function:
     """The pilot-delay DAE: (t since failure, x = state, z = thrust / (W/2), p = [stick, nacelle, P before hp,
     parameters]) -> (ode, alg), stick and nacelle frozen, power by (18), thrust by the governor law (48).
 
-    Integrated by IDAS below and stepped by the simulator (flight_simulation.py); compiled with its
-    Jacobian (compiled.py), so call it with MX or numbers, not SX.
+    Integrated by IDAS below and stepped by the simulator (simulation/integrators.py); compiled with its
+    Jacobian (model/compiled.py), so call it with MX or numbers, not SX.
     """
     return compiled.library("pilot_delay", ["pilot_delay_dae", "jac_pilot_delay_dae"], _pilot_delay_dae_sx)[0]
 
