@@ -10,7 +10,7 @@ MSG_FILES := $(shell find msg_defs/tiltrotor_msgs)
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= 77
 
-.PHONY: venv interfaces test demo figures bench clean reference-answers
+.PHONY: venv interfaces test demo figures bench clean reference-answers mutation
 
 venv: $(STAMP)
 
@@ -56,3 +56,9 @@ clean:
 
 bench: $(STAMP)
 	cd bench && ../$(BIN)/python run_all.py
+
+# Mutation testing of the model and optimal-control core (hours; not part of CI): bench/mutation_results.json,
+# the figures in docs/testing.md.  cosmic-ray is installed here only.
+mutation: $(STAMP)
+	$(BIN)/pip install --quiet "cosmic-ray>=8.4"
+	$(BIN)/python bench/mutation.py

@@ -42,7 +42,8 @@ GROUPS = {
     },
     "optimal": {
         "modules": ["optimal/transcription.py", "optimal/problems.py", "takeoff/rules.py"],
-        "tests": ["test/test_reference_answers.py::test_the_nominal_takeoffs_are_unchanged",
+        "tests": ["test/test_problems.py", "test/test_decision_rule.py",
+                  "test/test_reference_answers.py::test_the_nominal_takeoffs_are_unchanged",
                   "test/test_optimal_takeoff.py",
                   "test/test_reference_answers.py::test_the_decision_rule_gives_the_reference_decision_from_the_"
                   "reference_curve",
@@ -153,12 +154,87 @@ def _summarise(dump: str) -> dict:
     return {"per_module": per_module, "total": total, "survivors": survivors}
 
 
+def recheck(results_path: Path, work: Path, log) -> dict:
+    """Run the tests of today against each survivor of an earlier run (the mutated modules unchanged since):
+    each survivor is applied alone in a fresh clone (`cosmic-ray apply`) and its diff must be the one recorded."""
+    report = json.loads(results_path.read_text())
+    for group in report["groups"]:
+        spec = GROUPS[group["group"]]
+        clone = work / f"recheck_{group['group']}"
+        if clone.exists():
+            shutil.rmtree(clone)
+        subprocess.run(["git", "clone", "--quiet", "--local", str(ROOT), str(clone)], check=True)
+        environment = _environment(clone)
+        still = []
+        for survivor in group["survivors"]:
+            module = clone / "tiltrotor_advisor" / survivor["module"]
+            original = module.read_text()
+            try:
+                subprocess.run([str(BIN / "cosmic-ray"), "apply", str(module.relative_to(clone)), survivor["operator"],
+                                str(survivor["occurrence"])], cwd=clone, env=environment, check=True,
+                               capture_output=True)
+                changed = [line for line in _changes(original, module.read_text())]
+                if changed != [line for line in _changes_of_diff(survivor["diff"])]:
+                    raise RuntimeError(f"{survivor['module']}:{survivor['line']} {survivor['operator']}: the module "
+                                       "changed since that run; run the group again")
+                done = subprocess.run(f"{PYTEST} {' '.join(spec['tests'])}", shell=True, cwd=clone, env=environment,
+                                      capture_output=True, text=True, timeout=spec["timeout_s"])
+                survivor["killed_by_today"] = done.returncode != 0
+            except subprocess.TimeoutExpired:
+                survivor["killed_by_today"] = True
+            finally:
+                module.write_text(original)
+            log(f"[recheck {group['group']}] {survivor['module']}:{survivor['line']} {survivor['operator']}: "
+                f"{'killed' if survivor['killed_by_today'] else 'survives'}")
+            if not survivor["killed_by_today"]:
+                still.append(survivor)
+        for counts in [group["total"], *group["per_module"].values()]:
+            counts.setdefault("killed_by_later_tests", 0)
+        for survivor in group["survivors"]:
+            if survivor["killed_by_today"]:
+                for counts in (group["total"], group["per_module"][survivor["module"]]):
+                    counts["killed_by_later_tests"] += 1
+                    counts["survived"] -= 1
+                    counts["killed"] += 1
+        for counts in [group["total"], *group["per_module"].values()]:
+            tested = counts["killed"] + counts["survived"] + counts["timeout"]
+            counts["score"] = (counts["killed"] + counts["timeout"]) / tested if tested else None
+        group["survivors"] = still
+    report["rechecked_at"] = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                                            text=True).stdout.strip()
+    return report
+
+
+def _changes(before: str, after: str) -> list[str]:
+    import difflib
+    return [line.rstrip("\n") for line in difflib.unified_diff(before.splitlines(True), after.splitlines(True), n=0)
+            if line[:1] in "+-" and not line.startswith(("+++", "---"))]
+
+
+def _changes_of_diff(diff: str) -> list[str]:
+    return [line.rstrip("\n") for line in diff.splitlines() if line[:1] in "+-" and not line.startswith(("+++", "---"))]
+
+
+def _print(report: dict, out: str) -> None:
+    print(f"mutation testing of {report['commit']}, {report['wall_time_s'] / 60:.0f} min"
+          + (f"; survivors re-tested at {report['rechecked_at']}" if report.get("rechecked_at") else ""))
+    print("| module | mutants | killed | timed out | survived | score |")
+    print("|---|---|---|---|---|---|")
+    for group in report["groups"]:
+        for module, c in {**group["per_module"], f"{group['group']} (all)": group["total"]}.items():
+            score = f"{100 * c['score']:.1f} %" if c["score"] is not None else "-"
+            print(f"| {module} | {c['mutants'] - c['skipped']} | {c['killed']} | {c['timeout']} | {c['survived']} "
+                  f"| {score} |")
+    print(f"wrote {out}")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--groups", nargs="+", default=list(GROUPS), choices=list(GROUPS))
     parser.add_argument("--jobs", type=int, default=2, help="groups run at once (each one mutant at a time)")
     parser.add_argument("--work", default=None, help="folder for the clones (default: a temporary one)")
     parser.add_argument("--out", default=str(ROOT / "bench" / "mutation_results.json"))
+    parser.add_argument("--recheck", metavar="RESULTS", help="only re-test the survivors of this earlier run")
     args = parser.parse_args()
     if shutil.which("git") is None or not (BIN / "cosmic-ray").exists():
         print("bench/mutation.py needs git and cosmic-ray in this venv (make mutation installs it)", file=sys.stderr)
@@ -169,6 +245,12 @@ def main() -> int:
     def log(text):
         print(text, file=sys.stderr, flush=True)
 
+    if args.recheck:
+        report = recheck(Path(args.recheck), work, log)
+        Path(args.out).write_text(json.dumps(report, indent=1) + "\n")
+        _print(report, args.out)
+        return 0
+
     started = time.perf_counter()
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(lambda name: run_group(name, work, log), args.groups))
@@ -177,15 +259,7 @@ def main() -> int:
     report = {"commit": commit, "wall_time_s": time.perf_counter() - started, "groups": results,
               "operators_left_out": OPERATORS_LEFT_OUT}
     Path(args.out).write_text(json.dumps(report, indent=1) + "\n")
-    print(f"mutation testing of {commit}, {report['wall_time_s'] / 60:.0f} min")
-    print("| module | mutants | killed | timed out | survived | score |")
-    print("|---|---|---|---|---|---|")
-    for group in results:
-        for module, c in {**group["per_module"], f"{group['group']} (all)": group["total"]}.items():
-            score = f"{100 * c['score']:.1f} %" if c["score"] is not None else "-"
-            print(f"| {module} | {c['mutants'] - c['skipped']} | {c['killed']} | {c['timeout']} | {c['survived']} "
-                  f"| {score} |")
-    print(f"wrote {args.out}")
+    _print(report, args.out)
     return 0
 
 

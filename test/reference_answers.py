@@ -72,9 +72,10 @@ TRIM_POINTS = {  # speed kn, flight-path angle deg, nacelle deg, acceleration g,
     "120kn_level_airplane": (120.0, 0.0, 0.0, 0.0, 14000.0),
 }
 POWER_CURVE = {"nacelles_deg": (90.0, 60.0), "speeds_kn": (0.0, 30.0, 60.0, 90.0, 120.0), "weight_lb": 13000.0}
-OPTIMAL_CASES = {  # STUDIES.md's four cases with the paper's numbers
-    "nominal": ({}, "off"), "governor_on": ({}, "on"), "13000lb": ({"weight_lb": 13000.0}, "off"),
-    "15000lb": ({"weight_lb": 15000.0}, "off"),
+OPTIMAL_CASES = {  # STUDIES.md's four cases with the paper's numbers, and the nominal on the paper's own scheme
+    "nominal": ({}, "off", "radau"), "governor_on": ({}, "on", "radau"),
+    "13000lb": ({"weight_lb": 13000.0}, "off", "radau"), "15000lb": ({"weight_lb": 15000.0}, "off", "radau"),
+    "nominal_paper_transcription": ({}, "off", "paper"),
 }
 
 
@@ -155,10 +156,10 @@ def optimal(labels=tuple(OPTIMAL_CASES)) -> dict:
     from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
     answers = {}
     for label in labels:
-        values, governor = OPTIMAL_CASES[label]
+        values, governor, transcription = OPTIMAL_CASES[label]
         for problem in ("cto", "rto"):
             result = solve_case(problem, TakeoffProcedure(), Parameters().with_values(**values), governor=governor,
-                                check=False)
+                                transcription=transcription, check=False)
             rotor_speed = result.trajectory["rotor_speed_rad_s"]
             answers[f"{label}_{problem}"] = {
                 "status": result.status, "runway_ft": result.runway_ft, "final_time_s": result.final_time_s,

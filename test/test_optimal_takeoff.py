@@ -129,3 +129,10 @@ def test_governor_on_holds_rotor_speed_in_its_band():
     # with the governor on, (36) binds instead of (35) alone: the climb rate is exactly 100 ft/min
     assert result.terminal["climb_rate_fpm"] == pytest.approx(spec.CTO_CLIMB_RATE_FPM, abs=1e-4)
     assert result.terminal["height_ft"] == pytest.approx(spec.CTO_HEIGHT_FT, abs=1e-4)
+
+
+def test_both_transcriptions_default_to_the_papers_21_nodes():
+    from tiltrotor_advisor.optimal.transcription import make_transcription
+    assert make_transcription("radau").intervals == make_transcription("paper").intervals == 20  # MODEL.md 11
+    with pytest.raises(ValueError, match="transcription 'euler' is not one of radau, paper"):
+        make_transcription("euler")

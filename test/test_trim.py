@@ -8,7 +8,8 @@ from tiltrotor_advisor.model.parameters import Parameters
 from tiltrotor_advisor.model.trim import TrimError, trim
 
 CASES = [(0.0, 0.0, 90.0, 0.0), (60.0, 0.0, 75.0, 0.0), (44.0, 8.0, 70.0, 0.2), (120.0, 0.0, 0.0, 0.0),
-         (40.0, 8.0, 70.0, 0.2), (80.0, -3.0, 60.0, -0.1)]
+         (40.0, 8.0, 70.0, 0.2), (80.0, -3.0, 60.0, -0.1),
+         (120.0, -10.0, 60.0, -0.2)]  # Newton stalls (residual 0.3) from the first 15 starts; the 16th trims
 
 
 @pytest.mark.parametrize("speed, gamma, nacelle, accel", CASES)
@@ -56,3 +57,12 @@ def test_untrimmable_speed_names_the_limit_it_breaks():
         trim(20.0, 0.0, 0.0)  # airplane mode far below the stall speed
     message = str(error.value)
     assert "no trim at speed 20 kn" in message and "outside its range" in message
+
+
+def test_the_angle_of_attack_is_the_pitch_less_the_flight_path_angle():
+    """Eq. (9) as MODEL.md corrects it: gamma = theta - alpha, with alpha = atan2(w, u) of the trimmed state."""
+    result = trim(44.0, 8.0, 70.0, 0.2)
+    w, u = result.state[0], result.state[1]
+    assert result.angle_of_attack_deg == pytest.approx(math.degrees(math.atan2(w, u)), abs=1e-9)
+    assert result.angle_of_attack_deg == pytest.approx(result.pitch_deg - 8.0, abs=1e-12)
+    assert result.flight_path_angle_deg == 8.0 and result.acceleration_g == 0.2

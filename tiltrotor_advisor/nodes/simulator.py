@@ -20,6 +20,7 @@ from rclpy.node import Node
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
 from ..model.parameters import ParameterError
+from ..model.states import DISTANCE
 from ..simulation.nominal import FailureTrigger
 from ..simulation.takeoff_simulation import TakeoffSimulation
 from ..takeoff.rules import PROBLEMS
@@ -118,7 +119,8 @@ class SimulatorNode(Node):
         self.publisher.publish(conversion.state_message(state, self.get_clock().now().to_msg()))
         if state.done and self.ticks_after_done is None:
             self.ticks_after_done = 0
-            self.get_logger().info(f"takeoff over: {state.phase} at {state.state[6]:.0f} ft, t = {state.time_s:.2f} s")
+            self.get_logger().info(f"takeoff over: {state.phase} at {state.state[DISTANCE]:.0f} ft, "
+                                   f"t = {state.time_s:.2f} s")
         elif self.ticks_after_done is not None:  # a finished simulation stands still: count the ticks
             self.ticks_after_done += 1
             self.finished = self.ticks_after_done * self.dt_s >= self.hold_after_done_s

@@ -21,6 +21,7 @@ from ..model.dynamics import equations_of_motion, model
 from ..model.expansion import DIRECT, Expanded, Recording
 from ..model.parameters import Parameters
 from ..model.rotor import power_available, thrust_coefficient, thrust_for_coefficient
+from ..model.states import ROTOR_SPEED
 from .composite_nlp import Evaluation, Pointwise
 
 N_STATES, N_CONTROLS = 7, 3
@@ -88,7 +89,8 @@ class TakeoffOde:
         x = state_bar[:N_STATES] * SCALE[:N_STATES]
         t_since_failure = P[0] + tau * SECONDS_PER_TAU
         p_available = power_available(t_since_failure, P[1], params)
-        physical_control = ca.vertcat(thrust_from_ctbar(controls[0], x[4], params), controls[1] * params.stick_max_in,
+        physical_control = ca.vertcat(thrust_from_ctbar(controls[0], x[ROTOR_SPEED], params),
+                                      controls[1] * params.stick_max_in,
                                       controls[2])
         motion = equations_of_motion(x, physical_control, p_available, params, evaluation=evaluation)
         dx_dt = motion.derivative

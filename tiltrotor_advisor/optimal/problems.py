@@ -22,11 +22,12 @@ RADIUS_FT = SCALE[5]
 
 
 class EndPoint:
-    """The state, controls and state rates at t_f, named as in the paper."""
+    """What the terminal conditions read at t_f, named as in the paper: the seven states, the nacelle angle
+    (the augmented state's last entry) and the state rates."""
 
     def __init__(self, state, rate):
         self.w, self.u, self.theta, self.q, self.omega, self.h, self.x = (state[i] for i in range(7))
-        self.ctbar, self.sbar, self.nacelle = state[7], state[8], state[9]
+        self.nacelle = state[9]
         self.w_dot, self.u_dot, _, self.q_dot, self.omega_dot, self.h_dot, self.x_dot = (rate[i] for i in range(7))
 
 

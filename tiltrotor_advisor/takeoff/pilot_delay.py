@@ -19,6 +19,7 @@ from ..model import compiled
 from ..model.dynamics import equations_of_motion, model
 from ..model.parameters import ParameterError, Parameters
 from ..model.rotor import power_available
+from ..model.states import DISTANCE, HEIGHT, ROTOR_SPEED, airspeed_ft_s, flight_path_angle_rad
 from ..model.trim import TrimError, trim
 from ..model.units import KNOT_TO_FT_S
 from .procedure import TakeoffProcedure, failure_point
@@ -70,7 +71,8 @@ def _pilot_delay_dae_sx() -> list[ca.Function]:
     p_available = power_available(t, fixed[2], params)
     motion = equations_of_motion(x, ca.vertcat(thrust, fixed[0], fixed[1]), p_available, params)
     omega0 = params.rotor_speed_rad_s
-    governor = (motion.derivative[4] + params.governor_gain * (x[4] - omega0)) / omega0  # eq. (48), made 1/s-free
+    omega = x[ROTOR_SPEED]
+    governor = (motion.derivative[ROTOR_SPEED] + params.governor_gain * (omega - omega0)) / omega0  # (48), 1/s-free
     all_p = ca.vertcat(fixed, parameter_vector)
     dae = ca.Function("pilot_delay_dae", [t, x, thrust_share, all_p], [motion.derivative, governor],
                       ["t", "x", "z", "p"], ["ode", "alg"])
@@ -100,7 +102,7 @@ def initial_condition(procedure: TakeoffProcedure, params: Parameters) -> Initia
         raise TrimError(f"the pre-failure climb needs {result.power_required_hp:.0f} hp, more than the all-engine "
                         f"rating p_aeo_rating_hp = {params.p_aeo_rating_hp:g} hp")
     state = np.array(result.state)
-    state[5], state[6] = procedure.failure_height_ft, distance
+    state[HEIGHT], state[DISTANCE] = procedure.failure_height_ft, distance
     control = np.array(result.control)
     failure = FailurePoint(distance, procedure.failure_height_ft, speed_kn, time_s, procedure.climb_angle_deg,
                            result.power_required_hp)
@@ -118,10 +120,8 @@ def pilot_delay(state, control, power_before_failure_hp: float, params: Paramete
     state = np.asarray(state, dtype=float)
     control = np.asarray(control, dtype=float)
     if failure is None:
-        speed_kn = math.hypot(state[0], state[1]) / KNOT_TO_FT_S
-        failure = FailurePoint(float(state[6]), float(state[5]), speed_kn, math.nan,
-                               math.degrees(float(state[2]) - math.atan2(float(state[0]), float(state[1]))),
-                               float(power_before_failure_hp))
+        failure = FailurePoint(float(state[DISTANCE]), float(state[HEIGHT]), airspeed_ft_s(state) / KNOT_TO_FT_S,
+                               math.nan, math.degrees(flight_path_angle_rad(state)), float(power_before_failure_hp))
     delay = params.pilot_delay_s if duration_s is None else float(duration_s)
     if delay < 0.0:
         raise ParameterError(f"pilot delay = {delay!r} s is outside its valid range 0 to 5 s")
