@@ -159,12 +159,11 @@ class GroundRejection:
     def trajectory(self, params: Parameters, points: int = 21) -> Trajectory:
         """The braking run from the end of the delay to the stop, level, nacelle at 90 deg, no thrust."""
         braking = self.braking
-        x_end, v_end, a_b = braking.distance_ft, braking.speed_ft_s, braking.deceleration_ft_s2
         t = np.linspace(0.0, braking.stop_time_s, points)
-        v = v_end - a_b * t
+        distance, v = np.array([braking.at(tau) for tau in t]).T
         zero, n = np.zeros(points), points
         return Trajectory(t, {"w_ft_s": zero, "u_ft_s": v, "pitch_deg": zero, "pitch_rate_deg_s": zero,
                               "rotor_speed_rad_s": np.full(n, params.rotor_speed_rad_s), "height_ft": zero,
-                              "distance_ft": x_end + v_end * t - 0.5 * a_b * t ** 2, "thrust_lb": zero,
-                              "stick_in": zero, "nacelle_deg": np.full(n, 90.0), "airspeed_kn": v / KNOT_TO_FT_S,
+                              "distance_ft": distance, "thrust_lb": zero, "stick_in": zero,
+                              "nacelle_deg": np.full(n, 90.0), "airspeed_kn": v / KNOT_TO_FT_S,
                               "power_required_hp": zero, "power_available_hp": np.full(n, params.p_oei_hp)})
