@@ -88,7 +88,7 @@ def equations_of_motion() -> dict:
     for name, (state, control, power_hp) in DERIVATIVE_POINTS.items():
         control = [control[0], control[1], math.radians(control[2])]
         derivative = xv15.evaluate(state, control, power_hp, params)
-        outputs = xv15.evaluate_outputs(state, control, power_hp, params)
+        outputs = xv15.evaluate_outputs(state, control, params)
         values = {f"d_{state_name}_dt": float(v) for state_name, v in zip(STATE_NAMES, derivative)}
         values.update({output: outputs[output] for output in OUTPUT_NAMES})
         answers[name] = values

@@ -1,5 +1,6 @@
 import casadi as ca
 import numpy as np
+import pytest
 
 from tiltrotor_advisor.model.aerodynamics import airframe, slipstream_area, slipstream_area_as_printed
 from tiltrotor_advisor.model.parameters import Parameters
@@ -46,3 +47,34 @@ def test_forces_vanish_smoothly_at_rest():
     value, jac = f([0.0, 0.0, 0.0])
     assert np.all(np.isfinite(np.array(jac)))
     np.testing.assert_allclose(np.array(value).ravel(), 0.0, atol=1e-9)
+
+
+def _surfaces(params, flow_angle_deg, speed_ft_s=200.0):
+    """Airplane mode (no slip stream), no pitch rate: each surface's lift, drag and coefficient angle."""
+    alpha = np.radians(flow_angle_deg)
+    air = airframe(speed_ft_s * np.cos(alpha), speed_ft_s * np.sin(alpha), 0.0, 0.0, 0.1, 0.0, 0.0, params)
+    return {name: float(getattr(air, name)) for name in ("wing_lift", "wing_drag", "wing_angle", "tail_lift",
+                                                         "tail_drag", "tail_angle")}
+
+
+@pytest.mark.parametrize("incidence, surface", [("wing_incidence_deg", "wing"), ("tail_incidence_deg", "tail")])
+def test_a_surface_incidence_adds_to_its_flow_angle(incidence, surface):
+    """MODEL.md (A7)-(A12): a = atan2(w, u) + alpha_0.  3 deg of incidence at a flow angle of 4 deg gives the
+    coefficients, so the lift and drag, of 7 deg without incidence (no downwash, to keep the tail's flow the
+    body's)."""
+    no_downwash = P.with_values(downwash_factor=0.0)
+    inclined = _surfaces(no_downwash.with_values(**{incidence: 3.0}), 4.0)
+    steeper = _surfaces(no_downwash, 7.0)
+    for part in ("lift", "drag", "angle"):
+        name = f"{surface}_{part}"
+        assert inclined[name] == pytest.approx(steeper[name], rel=1e-12), name
+    level = _surfaces(no_downwash, 4.0)
+    assert inclined[f"{surface}_angle"] == pytest.approx(level[f"{surface}_angle"] + np.radians(3.0), rel=1e-12)
+
+
+def test_the_tail_drag_scales_with_its_factor():
+    """tail_drag_factor 1 is GTRS Table 5-III's tail drag, 0 the paper's A1-A3 without it (docs/model.md)."""
+    full = _surfaces(P, 5.0)["tail_drag"]
+    assert full > 0
+    assert _surfaces(P.with_values(tail_drag_factor=0.5), 5.0)["tail_drag"] == pytest.approx(0.5 * full, rel=1e-12)
+    assert _surfaces(P.with_values(tail_drag_factor=0.0), 5.0)["tail_drag"] == 0.0

@@ -36,7 +36,7 @@ def test_kinematics_and_rotor_speed_equation(xv15, params):
     state = [3.0, 70.0, 0.1, 0.0, 61.68, 20.0, 0.0]
     control = [6000.0, 0.0, np.radians(80)]
     d = xv15.evaluate(state, control, 1250.0, params)
-    out = xv15.evaluate_outputs(state, control, 1250.0, params)
+    out = xv15.evaluate_outputs(state, control, params)
     assert np.isclose(d[5], 70 * np.sin(0.1) - 3 * np.cos(0.1))  # (6)
     assert np.isclose(d[6], 70 * np.cos(0.1) + 3 * np.sin(0.1))  # (7)
     expected = (1250 * 550 - out["power_required"]) / (params.rotor_inertia * 61.68)  # (5)

@@ -28,3 +28,14 @@ def test_in_level_flight_the_rotors_balance_the_surfaces_lift_and_drag():
     assert abs(forward) < 1e-3 and abs(upward) < 1e-3
     assert parts["surfaces_lb"]["wing"]["lift"] > 1000  # at 60 kn the wing carries a real share
     assert math.isclose(parts["wing_angle_of_attack_deg"], result.pitch_deg, abs_tol=1e-6)  # level, q = 0
+
+
+def test_ground_effect_scales_the_induced_term_alone():
+    """Eq. (20): f_G multiplies K_ind v only; at one state and control the other terms stay."""
+    result = trim(20.0, 0.0, 85.0, 0.0, Parameters())
+    free_air = power_breakdown(result.state, result.control, Parameters())["rotor_power_hp"]
+    in_effect = power_breakdown(result.state, result.control,
+                                Parameters().with_values(ground_effect_factor=0.8))["rotor_power_hp"]
+    assert in_effect["induced"] == pytest.approx(0.8 * free_air["induced"], rel=1e-12)
+    for term in free_air.keys() - {"induced"}:
+        assert in_effect[term] == pytest.approx(free_air[term], rel=1e-12), term

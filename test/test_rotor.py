@@ -56,3 +56,39 @@ def test_hover_power_at_13000_lb_is_near_the_xv15_anchor():
     from tiltrotor_advisor.model.trim import trim
     result = trim(0.0, 0.0, 90.0, params=Parameters(weight_lb=13000))
     assert 1900 < result.power_required_hp < 2300  # XV15_DATA.md: about 2,100 rotor shp
+
+
+def test_fast_descent_finds_the_windmill_brake_root():
+    """Axial descent faster than 2 v_h: the root with Uc + v < 0, v = (-Uc - sqrt(Uc^2 - 4)) / 2."""
+    for uc in [-2.5, -3.0, -5.0]:
+        v = _v(uc, 0.0)[1]
+        assert abs(v - (-uc - np.sqrt(uc * uc - 4)) / 2) < 1e-12, uc
+
+
+def _implicit_derivatives():
+    """dv/d(Uc, Ut) and d2v/d(Uc, Ut)^2 of the root of eq. (16) by the implicit-function theorem."""
+    v, p = ca.SX.sym("v"), ca.SX.sym("p", 2)
+    residual = rotor.momentum_residual(v, p[0], p[1])
+    slope = ca.jacobian(residual, v)
+    gradient = -ca.jacobian(residual, p) / slope
+    along_root = ca.vertcat(gradient, ca.SX.eye(2))  # d(v, Uc, Ut)/d(Uc, Ut) on the root
+    hessian = -ca.mtimes([along_root.T, ca.hessian(residual, ca.vertcat(v, p))[0], along_root]) / slope
+    return ca.Function("implicit", [v, p], [gradient, hessian])
+
+
+def test_polishing_a_converged_root_gives_its_derivatives():
+    """The fast evaluation (expansion.py) differentiates POLISH_STEPS Newton steps from the recorded root:
+    their gradient and Hessian are the root's own (implicit-function theorem) to 2e-10 and 7e-7 of their
+    size over the envelope (measured 1.8e-10 and 6.1e-7, the worst at Uc = -0.95, Ut = 1)."""
+    start, p = ca.SX.sym("start"), ca.SX.sym("p", 2)
+    polished = rotor.newton_steps(start, p[0], p[1], rotor.POLISH_STEPS)
+    derivatives = ca.Function("polished", [start, p], [ca.jacobian(polished, p), ca.hessian(polished, p)[0]])
+    implicit = _implicit_derivatives()
+    for uc in np.linspace(-0.95, 6, 15):
+        for ut in np.linspace(0, 12, 13):
+            root = _v(uc, ut)[1]
+            (gradient, hessian), (exact_gradient, exact_hessian) = (
+                [np.array(x) for x in f(root, [uc, ut])] for f in (derivatives, implicit))
+            assert np.abs(gradient - exact_gradient.reshape(gradient.shape)).max() <= 2e-10 * np.abs(
+                exact_gradient).max(), (uc, ut)
+            assert np.abs(hessian - exact_hessian).max() <= 7e-7 * np.abs(exact_hessian).max(), (uc, ut)

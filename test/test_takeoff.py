@@ -43,7 +43,7 @@ def test_power_required_equals_power_available_through_the_delay(nominal, xv15):
     times = nominal.delay_history["time_s"]
     for t, state, thrust in list(zip(times, nominal.delay_history["states"], nominal.delay_history["thrust_lb"]))[::5]:
         control = [thrust, nominal.control[1], nominal.control[2]]
-        required = xv15.evaluate_outputs(state, control, 0.0, p)["power_required"]
+        required = xv15.evaluate_outputs(state, control, p)["power_required"]
         available = float(power_available(t, nominal.failure.power_before_failure_hp, p))
         assert abs(required - available) < 1e-6 * available
 

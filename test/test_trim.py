@@ -39,11 +39,26 @@ def test_heavier_needs_more_power_in_hover():
                                                                   "range 0 to 95 deg"),
     (dict(speed_kn=-1, flight_path_angle_deg=0, nacelle_deg=90), "speed = -1 kn is outside the valid range 0 to 250"),
     (dict(speed_kn=40, flight_path_angle_deg=0, nacelle_deg=90, acceleration_g=2), "acceleration = 2 g"),
+    (dict(speed_kn=40, flight_path_angle_deg=30.5, nacelle_deg=90), "flight-path angle = 30.5 deg is outside the "
+                                                                    "valid range -30 to 30 deg"),
+    (dict(speed_kn=40, flight_path_angle_deg=-30.5, nacelle_deg=90), "flight-path angle = -30.5 deg is outside"),
+    (dict(speed_kn=40, flight_path_angle_deg=0, nacelle_deg=90, acceleration_g=0.55), "acceleration = 0.55 g is "
+                                                                                     "outside the valid range -0.5 "
+                                                                                     "to 0.5 g"),
+    (dict(speed_kn=40, flight_path_angle_deg=0, nacelle_deg=90, acceleration_g=-0.55), "acceleration = -0.55 g is "
+                                                                                      "outside"),
 ])
 def test_bad_input_names_value_and_range(kwargs, fragment):
     with pytest.raises(TrimError) as error:
         trim(**kwargs)
     assert fragment in str(error.value)
+
+
+@pytest.mark.parametrize("gamma_deg, acceleration_g", [(30.0, 0.0), (-30.0, 0.0), (0.0, 0.5), (0.0, -0.5)])
+def test_the_edges_of_the_valid_ranges_trim(gamma_deg, acceleration_g):
+    result = trim(40.0, gamma_deg, 90.0, acceleration_g)
+    assert result.status == "trimmed" and result.residual_norm < 1e-10
+    assert (result.flight_path_angle_deg, result.acceleration_g) == (gamma_deg, acceleration_g)
 
 
 def test_negative_weight_is_rejected():
@@ -57,6 +72,17 @@ def test_untrimmable_speed_names_the_limit_it_breaks():
         trim(20.0, 0.0, 0.0)  # airplane mode far below the stall speed
     message = str(error.value)
     assert "no trim at speed 20 kn" in message and "outside its range" in message
+
+
+@pytest.mark.parametrize("condition, reason", [
+    ((115.0, -30.0, 90.0), "stick would be -5.162 in, outside its range -5 to 5 in"),
+    ((20.0, 0.0, 0.0), "pitch would be 93.49 deg, outside its range -40 to 40 deg"),
+    ((120.0, 0.0, 0.0, -0.5), "thrust coefficient C_T/sigma would be -0.04462, outside its range 0.0001 to 0.17"),
+])
+def test_a_trim_beyond_a_limit_names_the_limit_and_the_value_it_would_need(condition, reason):
+    """The Newton solution exists but breaks a limit: the message gives the value in the limit's own unit."""
+    result = trim(*condition, raise_on_failure=False)
+    assert result.status == "failed" and result.message.endswith(reason), result.message
 
 
 def test_the_angle_of_attack_is_the_pitch_less_the_flight_path_angle():

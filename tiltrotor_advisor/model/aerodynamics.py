@@ -37,10 +37,10 @@ def local_flow(u, w, rho) -> Flow:
     return Flow(0.5 * rho * (u * u + w * w), u / speed, w / speed)
 
 
-def rotated(flow: Flow, angle) -> tuple:
-    """cos and sin of the flow angle plus ``angle`` (rad)."""
+def rotated(flow: Flow, angle) -> Flow:
+    """The flow with ``angle`` (rad) added to its angle: a surface's incidence, or the downwash taken off."""
     c, s = ca.cos(angle), ca.sin(angle)
-    return flow.cos_angle * c - flow.sin_angle * s, flow.sin_angle * c + flow.cos_angle * s
+    return Flow(flow.dynamic_pressure, flow.cos_angle * c - flow.sin_angle * s, flow.sin_angle * c + flow.cos_angle * s)
 
 
 def slipstream_area(u, nacelle, params):
@@ -115,10 +115,11 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, params,
     to_airplane = params.wing_blend_factor * airplane_weight(mast_fraction, softplus)
 
     def wing_coefficients(flow: Flow):
+        incident = rotated(flow, params.wing_incidence_deg * deg)
         lift_h, lift_a, drag_h, drag_a = evaluation.curves(
             (coefficients.wing_lift_helicopter, coefficients.wing_lift_airplane,
              coefficients.wing_drag_helicopter, coefficients.wing_drag_airplane),
-            *rotated(flow, params.wing_incidence_deg * deg))
+            incident.cos_angle, incident.sin_angle)
         return ((1 - to_airplane) * lift_h + to_airplane * lift_a,
                 (1 - to_airplane) * drag_h + to_airplane * drag_a)
 
@@ -129,20 +130,21 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, params,
     moment_w = (wfs.dynamic_pressure * area_fs + wss.dynamic_pressure * area_ss) * params.wing_chord_ft \
         * coefficients.wing_moment(mast_fraction)
     # horizontal stabilizer (A12), in the wing's downwash
-    c_wing, s_wing = rotated(wfs, params.wing_incidence_deg * deg)
-    downwash = params.downwash_factor * deg * evaluation.surface(coefficients.downwash, c_wing, s_wing, mast_fraction)
-    tail = local_flow(u - q * params.tail_ac_above_ft, w + q * params.tail_ac_aft_ft, rho)
-    cos_t, sin_t = rotated(tail, -downwash)  # local flow at the tail
-    c_hs, s_hs = rotated(Flow(0, cos_t, sin_t), params.tail_incidence_deg * deg)
+    wing = rotated(wfs, params.wing_incidence_deg * deg)
+    downwash = params.downwash_factor * deg * evaluation.surface(coefficients.downwash, wing.cos_angle,
+                                                                 wing.sin_angle, mast_fraction)
+    tail = rotated(local_flow(u - q * params.tail_ac_above_ft, w + q * params.tail_ac_aft_ft, rho), -downwash)
+    incident = rotated(tail, params.tail_incidence_deg * deg)
     q_hs = params.tail_efficiency * tail.dynamic_pressure
-    lift_hs = q_hs * params.tail_area_ft2 * evaluation.surface(coefficients.tail_lift, c_hs, s_hs, stick_fraction)
-    drag_hs = q_hs * params.tail_area_ft2 * params.tail_drag_factor * evaluation.curves((coefficients.tail_drag,),
-                                                                              c_hs, s_hs)[0]
+    lift_hs = q_hs * params.tail_area_ft2 * evaluation.surface(coefficients.tail_lift, incident.cos_angle,
+                                                               incident.sin_angle, stick_fraction)
+    (drag_coefficient_hs,) = evaluation.curves((coefficients.tail_drag,), incident.cos_angle, incident.sin_angle)
+    drag_hs = q_hs * params.tail_area_ft2 * params.tail_drag_factor * drag_coefficient_hs
 
     z_f, x_f = _lift_drag_components(lift_f, drag_f, fus.cos_angle, fus.sin_angle)
     z_wfs, x_wfs = _lift_drag_components(lift_wfs, drag_wfs, wfs.cos_angle, wfs.sin_angle)
     z_wss, x_wss = _lift_drag_components(lift_wss, drag_wss, wss.cos_angle, wss.sin_angle)
-    z_hs, x_hs = _lift_drag_components(lift_hs, drag_hs, cos_t, sin_t)
+    z_hs, x_hs = _lift_drag_components(lift_hs, drag_hs, tail.cos_angle, tail.sin_angle)
     force_z = z_f + z_wfs + z_wss + z_hs  # (A1)
     force_x = x_f + x_wfs + x_wss + x_hs  # (A2)
     # (A3): a force (X, Z) at l behind and h above the c.g. gives l Z - h X
@@ -150,5 +152,5 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, params,
               + moment_w + params.wing_ac_aft_ft * (z_wfs + z_wss) - params.wing_ac_above_ft * (x_wfs + x_wss)
               + params.tail_ac_aft_ft * z_hs - params.tail_ac_above_ft * x_hs)
     return Airframe(force_z, force_x, moment, z_wss, area_ss,
-                    ca.atan2(s_hs, c_hs), ca.atan2(s_wing, c_wing), lift_hs,
+                    ca.atan2(incident.sin_angle, incident.cos_angle), ca.atan2(wing.sin_angle, wing.cos_angle), lift_hs,
                     lift_f, drag_f, lift_wfs + lift_wss, drag_wfs + drag_wss, drag_hs)

@@ -91,7 +91,10 @@ class Model:
         inputs = [self.state, self.control, self.power_available, self.parameter_vector]
         names = ["state", "control", "power_available", "parameters"]
         self.derivative = ca.Function("state_derivative", inputs, [motion.derivative], names, ["derivative"])
-        self.outputs = ca.Function("outputs", inputs, [ca.vertcat(*motion.outputs.values())], names, ["outputs"])
+        # the outputs (power required, inflow, angles) do not depend on the power available
+        self.outputs = ca.Function("outputs", [self.state, self.control, self.parameter_vector],
+                                   [ca.vertcat(*motion.outputs.values())], ["state", "control", "parameters"],
+                                   ["outputs"])
 
     @cached_property
     def jacobians(self) -> ca.Function:
@@ -104,9 +107,8 @@ class Model:
         return np.array(self.derivative(state, control, power_available_hp * HP_TO_FT_LB_S,
                                         params.as_vector())).ravel()
 
-    def evaluate_outputs(self, state, control, power_available_hp: float, params: Parameters) -> dict:
-        values = np.array(self.outputs(state, control, power_available_hp * HP_TO_FT_LB_S,
-                                       params.as_vector())).ravel()
+    def evaluate_outputs(self, state, control, params: Parameters) -> dict:
+        values = np.array(self.outputs(state, control, params.as_vector())).ravel()
         return dict(zip(OUTPUT_NAMES, (float(v) for v in values)))
 
 

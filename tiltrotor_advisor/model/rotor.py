@@ -21,7 +21,7 @@ from .smooth import sigmoid
 
 NEWTON_STEPS = 12
 NEWTON_SLOPE_FLOOR = 0.05
-POLISH_STEPS = 3  # from a converged root: value, gradient and Hessian to ~1e-10 (expansion.py)
+POLISH_STEPS = 3  # from a converged root (expansion.py): gradient to 2e-10, Hessian to 7e-7 of their size (test_rotor)
 VORTEX_RING_BLEND_WIDTH = 0.02  # in the boundary function (2 Uc + 3)^2 + Ut^2 - 1
 THRUST_FLOOR_LB = 1.0  # keeps v_h real while a solver tries a non-positive thrust
 ADVANCE_RATIO_COEFFICIENT = 4.7  # eq. (20)
@@ -138,11 +138,12 @@ def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, params, induced_r
     mu = tangential / tip_speed  # (22)
     momentum = ct * ca.sqrt(positive_thrust / (rho * area * tip_speed ** 2) / 2.0)
     profile = params.solidity * params.blade_cd * (1.0 + ADVANCE_RATIO_COEFFICIENT * mu * mu) / 8.0
-    cp = momentum * (params.k_ind * params.ground_effect_factor * v + uc) + profile  # (20)
+    induced = params.k_ind * params.ground_effect_factor * v
+    cp = momentum * (induced + uc) + profile  # (20)
     scale = (2.0 / params.eta_p) * rho * area * tip_speed ** 3
     power = scale * cp  # (19), both rotors
     # the terms of (20) as powers, for reports only (an optimizer's Functions leave them out)
-    parts = (scale * momentum * params.k_ind * params.ground_effect_factor * v, scale * momentum * uc, scale * profile)
+    parts = (scale * momentum * induced, scale * momentum * uc, scale * profile)
     return RotorState(climb, tangential, v_h, v, v * v_h, ct, mu, cp, power, *parts)
 
 

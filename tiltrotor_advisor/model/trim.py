@@ -160,8 +160,8 @@ def _limit_violation(z, params: Parameters, report, parameters) -> str | None:
     ]
     for name, value, low, high, unit in limits:
         if not low <= value <= high:
-            return f"{name} would be {value:.4g} {unit}, outside its range {low:g} to {high:g} {unit}".replace(
-                "  ", " ")
+            unit = f" {unit}" if unit else ""
+            return f"{name} would be {value:.4g}{unit}, outside its range {low:g} to {high:g}{unit}"
     return None
 
 

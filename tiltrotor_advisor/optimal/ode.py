@@ -32,6 +32,7 @@ RADIUS = _NOMINAL.rotor_radius_ft
 SECONDS_PER_TAU = 100.0 / OMEGA0
 SCALE = np.array([OMEGA0 * RADIUS / 100, OMEGA0 * RADIUS / 100, 1.0, OMEGA0 / 100, OMEGA0, RADIUS, RADIUS,
                   1.0, 1.0, 1.0])
+REPORT_NAMES = ("power_required", "power_available", "thrust_coefficient", "induced_velocity")  # "out", physical
 
 
 def ctbar_per_ct(params) -> object:
@@ -97,8 +98,8 @@ class TakeoffOde:
         d_bar = dx_dt * SECONDS_PER_TAU / SCALE[:N_STATES]
         if form == "rates":
             d_bar = ca.vertcat(d_bar, second)
-        outputs = ca.vertcat(motion.outputs["power_required"], p_available, motion.outputs["thrust_coefficient"],
-                             motion.outputs["induced_velocity"])
+        reported = {**motion.outputs, "power_available": p_available}
+        outputs = ca.vertcat(*(reported[name] for name in REPORT_NAMES))
         return [d_bar, dx_dt, outputs]
 
     def _function(self, form: str, evaluation, name: str | None = None):

@@ -19,14 +19,14 @@ import casadi as ca
 import numpy as np
 
 from ..model.parameters import Parameters
-from ..model.states import ROTOR_SPEED
+from ..model.states import ROTOR_SPEED, U, W
 from ..model.trajectory import Trajectory
 from ..model.units import HP_TO_FT_LB_S, KNOT_TO_FT_S
 from ..takeoff.pilot_delay import InitialCondition
 from ..takeoff.rules import PROBLEMS, ROTOR_SPEED_RATIO, check_governor
 from .composite_nlp import CompositeNlp
-from .ode import (AUGMENTED, N_STATES, SCALE, SECONDS_PER_TAU, TakeoffOde, ctbar_from_thrust, ctbar_per_ct,
-                  takeoff_ode, thrust_from_ctbar)
+from .ode import (AUGMENTED, N_STATES, REPORT_NAMES, SCALE, SECONDS_PER_TAU, TakeoffOde, ctbar_from_thrust,
+                  ctbar_per_ct, takeoff_ode, thrust_from_ctbar)
 from .problems import RADIUS_FT, STATEMENTS, EndPoint, terminal_report
 from .resimulation import resimulate
 from .transcription import make_transcription
@@ -289,14 +289,15 @@ class TakeoffOptimizer:
         taus = fractions * t_f / SECONDS_PER_TAU
         f = takeoff_ode().evaluator("values")
         P = parameters[AUGMENTED:]
-        outputs = np.array(f.map(len(taus))(y_bar[:N_STATES], y_bar[N_STATES:], taus,
-                                             np.repeat(P[:, None], len(taus), axis=1))[2])
+        report = dict(zip(REPORT_NAMES, np.array(f.map(len(taus))(y_bar[:N_STATES], y_bar[N_STATES:], taus,
+                                                                  np.repeat(P[:, None], len(taus), axis=1))[2])))
         thrust = thrust_from_ctbar(y[N_STATES], y[ROTOR_SPEED], params)
         controls = np.array([thrust, y[N_STATES + 1] * params.stick_max_in, y[N_STATES + 2]])
         return Trajectory.from_model(fractions * t_f, y[:N_STATES], controls,
-                                     thrust_coefficient=outputs[2], airspeed_kn=np.hypot(y[0], y[1]) / KNOT_TO_FT_S,
-                                     power_required_hp=outputs[0] / HP_TO_FT_LB_S,
-                                     power_available_hp=outputs[1] / HP_TO_FT_LB_S)
+                                     thrust_coefficient=report["thrust_coefficient"],
+                                     airspeed_kn=np.hypot(y[W], y[U]) / KNOT_TO_FT_S,
+                                     power_required_hp=report["power_required"] / HP_TO_FT_LB_S,
+                                     power_available_hp=report["power_available"] / HP_TO_FT_LB_S)
 
 
 def augmented_initial(initial: InitialCondition, params: Parameters) -> np.ndarray:

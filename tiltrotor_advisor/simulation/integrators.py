@@ -12,7 +12,7 @@ from functools import lru_cache
 
 import casadi as ca
 
-from ..model.dynamics import model
+from ..model.dynamics import OUTPUT_NAMES, model
 from ..model.rotor import power_available
 from ..takeoff.pilot_delay import pilot_delay_dae
 
@@ -87,5 +87,6 @@ def flight_outputs() -> ca.Function:
     """(state, control, parameters) -> [power required ft lb/s, airspeed ft/s, flight-path angle rad]."""
     m = model()
     x, u = ca.SX.sym("x", 7), ca.SX.sym("u", 3)
-    out = m.outputs(x, u, 0.0, m.parameter_vector)
-    return ca.Function("flight_outputs", [x, u, m.parameter_vector], [ca.vertcat(out[0], out[3], out[4])])
+    out = m.outputs(x, u, m.parameter_vector)
+    picked = [out[OUTPUT_NAMES.index(name)] for name in ("power_required", "airspeed", "flight_path_angle")]
+    return ca.Function("flight_outputs", [x, u, m.parameter_vector], [ca.vertcat(*picked)])
