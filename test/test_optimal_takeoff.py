@@ -113,11 +113,26 @@ def test_mesh_doubling_changes_the_runway_by_less_than_a_foot(cto, rto):
         assert abs(fine.runway_ft - result.runway_ft) < 1.0, problem
 
 
+def _ends_at_its_terminal_point(result):
+    """The published trajectory's last point is the end point the terminal constraints bind."""
+    trajectory, end = result.trajectory, result.terminal
+    names = [name for name in ("height_ft", "pitch_deg", "nacelle_deg", "airspeed_kn") if name in end]
+    assert len(names) >= 3
+    for name in names:
+        assert trajectory[name][-1] == pytest.approx(end[name], rel=1e-12, abs=1e-9), name
+
+
 def test_paper_transcription_converges_for_the_nominal_cto():
     result = solve_case("cto", TakeoffProcedure(), P, nodes=21, transcription="paper")
     assert result.status == "optimal"
     assert result.terminal["height_ft"] == pytest.approx(spec.CTO_HEIGHT_FT, abs=1e-4)
     assert result.max_resimulation_error_ft < 2.0
+    _ends_at_its_terminal_point(result)
+
+
+def test_the_trajectories_end_at_their_terminal_points(cto, rto):
+    _ends_at_its_terminal_point(cto)
+    _ends_at_its_terminal_point(rto)
 
 
 def test_governor_on_holds_rotor_speed_in_its_band():
@@ -134,5 +149,6 @@ def test_governor_on_holds_rotor_speed_in_its_band():
 def test_both_transcriptions_default_to_the_papers_21_nodes():
     from tiltrotor_advisor.optimal.transcription import make_transcription
     assert make_transcription("radau").intervals == make_transcription("paper").intervals == 20  # MODEL.md 11
+    assert (make_transcription("radau", 8).intervals, make_transcription("paper", 30).intervals) == (8, 30)
     with pytest.raises(ValueError, match="transcription 'euler' is not one of radau, paper"):
         make_transcription("euler")

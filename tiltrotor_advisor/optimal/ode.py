@@ -30,7 +30,8 @@ _NOMINAL = Parameters()
 OMEGA0 = _NOMINAL.rotor_speed_rad_s
 RADIUS = _NOMINAL.rotor_radius_ft
 SECONDS_PER_TAU = 100.0 / OMEGA0
-SCALE = np.array([OMEGA0 * RADIUS / 100, OMEGA0 * RADIUS / 100, 1.0, OMEGA0 / 100, OMEGA0, RADIUS, RADIUS,
+VELOCITY_SCALE_FT_S = OMEGA0 * RADIUS / 100  # MODEL.md section 5: the unit of w_bar and u_bar
+SCALE = np.array([VELOCITY_SCALE_FT_S, VELOCITY_SCALE_FT_S, 1.0, OMEGA0 / 100, OMEGA0, RADIUS, RADIUS,
                   1.0, 1.0, 1.0])
 REPORT_NAMES = ("power_required", "power_available", "thrust_coefficient", "induced_velocity")  # "out", physical
 

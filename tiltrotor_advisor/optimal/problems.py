@@ -15,10 +15,10 @@ from ..model.units import GRAVITY_FT_S2, KNOT_TO_FT_S
 from ..takeoff.rules import (CLIMB_OUT_RATE_FPM, CTO, RTO, SCREEN_HEIGHT_FT, TOUCHDOWN_NACELLE_MIN_DEG,
                              TOUCHDOWN_PITCH_RANGE_DEG, TOUCHDOWN_SINK_RATE_MAX_FT_S, TOUCHDOWN_SPEED_MAX_FT_S,
                              braking_distance_ft)
-from .ode import SCALE
+from .ode import RADIUS, VELOCITY_SCALE_FT_S
 
-VELOCITY_FT_S = SCALE[1]  # the terminal constraints are scaled as their variables: MODEL.md section 5
-RADIUS_FT = SCALE[5]
+VELOCITY_FT_S = VELOCITY_SCALE_FT_S  # the terminal constraints are scaled as their variables: MODEL.md section 5
+RADIUS_FT = RADIUS
 
 
 class EndPoint:
