@@ -72,6 +72,7 @@ def test_rejecting_everything_when_no_continuation_is_possible():
     ([600, 700, 800], [900, 800, 650], 740.0),  # CTO below RTO, then above: a crossing from below
     ([900, 800, 700], [500, 600, 700], 700.0),  # equal exactly at the last point
     ([900, 800, 700], [500, 800, 900], 800.0),  # equal exactly at a middle point
+    ([700.5, 700.8, 600], [700, 700, 800], 700.8 - 0.8 / 200.8 * 100.8),  # within a foot, one side, then across
 ])
 def test_the_balanced_field_length_is_where_the_curves_cross(cto, rto, balanced):
     assert decide(_curve(cto, rto))["balanced_field_length_ft"] == pytest.approx(balanced)

@@ -152,3 +152,20 @@ def test_both_transcriptions_default_to_the_papers_21_nodes():
     assert (make_transcription("radau", 8).intervals, make_transcription("paper", 30).intervals) == (8, 30)
     with pytest.raises(ValueError, match="transcription 'euler' is not one of radau, paper"):
         make_transcription("euler")
+
+
+@pytest.mark.parametrize("name", ["radau", "paper"])
+def test_the_first_guess_samples_the_profile_where_each_variable_lives(name):
+    """Radau: states at the collocation points after the start, controls at each interval's end; the paper's
+    transcription: states at the nodes after the start, controls (constant on an interval) at its start."""
+    from tiltrotor_advisor.optimal.transcription import make_transcription
+    transcription = make_transcription(name, 4)
+    states, controls, final_time = transcription.guess(lambda fractions: np.tile(fractions, (10, 1)), 3.0)
+    ends = np.arange(5) / 4
+    if name == "radau":
+        assert np.allclose(states, np.tile(transcription.node_fractions()[1:], (7, 1)))
+        assert np.allclose(controls, np.tile(ends[1:], (3, 1)))
+    else:
+        assert np.allclose(states, np.tile(ends[1:], (7, 1)))
+        assert np.allclose(controls, np.tile(ends[:-1], (3, 1)))
+    assert final_time.tolist() == [3.0]
