@@ -44,7 +44,7 @@ demo: $(STAMP)
 
 figures: $(STAMP)
 	$(BIN)/tiltrotor fit-figures --out docs/figures
-	$(BIN)/tiltrotor power-curve --weight 13000 --out docs/figures
+	$(BIN)/tiltrotor power-curve --weight 13000 --nacelle 90 75 60 30 0 --out docs/figures
 
 # Compute the reference answers and print every difference from test/reference_answers.json;
 # `make reference-answers UPDATE=1` also writes them (only for a change of the model that is meant).

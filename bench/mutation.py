@@ -113,12 +113,15 @@ def run_group(name: str, work: Path, log) -> dict:
     step(str(BIN / "cr-filter-pragma"), str(session))
     baseline = subprocess.run(f"{PYTEST} {' '.join(group['tests'])}", shell=True, cwd=clone, env=environment,
                               capture_output=True, text=True)
-    if baseline.returncode != 0:
-        raise RuntimeError(f"[{name}] the tests fail without any mutation:\n{baseline.stdout[-3000:]}")
+    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=clone, capture_output=True,
+                            text=True).stdout.strip()
+    described = {"group": name, "commit": commit, "modules": group["modules"], "tests": group["tests"]}
+    if baseline.returncode != 0:  # reported, and the other groups go on
+        log(f"[{name}] the tests fail without any mutation:\n{baseline.stdout[-3000:]}")
+        return {**described, "error": "the tests fail without any mutation", "output": baseline.stdout[-3000:]}
     step(str(BIN / "cosmic-ray"), "exec", str(config), str(session))
     dump = step(str(BIN / "cosmic-ray"), "dump", str(session)).stdout
-    return {"group": name, "modules": group["modules"], "tests": group["tests"],
-            "wall_time_s": time.perf_counter() - started, **_summarise(dump)}
+    return {**described, "wall_time_s": time.perf_counter() - started, **_summarise(dump)}
 
 
 def _summarise(dump: str) -> dict:
@@ -159,6 +162,8 @@ def recheck(results_path: Path, work: Path, log) -> dict:
     each survivor is applied alone in a fresh clone (`cosmic-ray apply`) and its diff must be the one recorded."""
     report = json.loads(results_path.read_text())
     for group in report["groups"]:
+        if "error" in group:
+            continue
         spec = GROUPS[group["group"]]
         clone = work / f"recheck_{group['group']}"
         if clone.exists():
@@ -216,11 +221,15 @@ def _changes_of_diff(diff: str) -> list[str]:
 
 
 def _print(report: dict, out: str) -> None:
-    print(f"mutation testing of {report['commit']}, {report['wall_time_s'] / 60:.0f} min"
+    commits = ", ".join(f"{g['group']} at {g.get('commit', report['commit'])}" for g in report["groups"])
+    print(f"mutation testing ({commits}); the groups took {report['wall_time_s'] / 60:.0f} min together"
           + (f"; survivors re-tested at {report['rechecked_at']}" if report.get("rechecked_at") else ""))
     print("| module | mutants | killed | timed out | survived | score |")
     print("|---|---|---|---|---|---|")
     for group in report["groups"]:
+        if "error" in group:
+            print(f"| {group['group']} | {group['error']} | | | | |")
+            continue
         for module, c in {**group["per_module"], f"{group['group']} (all)": group["total"]}.items():
             score = f"{100 * c['score']:.1f} %" if c["score"] is not None else "-"
             print(f"| {module} | {c['mutants'] - c['skipped']} | {c['killed']} | {c['timeout']} | {c['survived']} "
@@ -235,6 +244,8 @@ def main() -> int:
     parser.add_argument("--work", default=None, help="folder for the clones (default: a temporary one)")
     parser.add_argument("--out", default=str(ROOT / "bench" / "mutation_results.json"))
     parser.add_argument("--recheck", metavar="RESULTS", help="only re-test the survivors of this earlier run")
+    parser.add_argument("--merge-into", metavar="RESULTS",
+                        help="keep this earlier run's other groups, replacing those run now (each keeps its commit)")
     args = parser.parse_args()
     if shutil.which("git") is None or not (BIN / "cosmic-ray").exists():
         print("bench/mutation.py needs git and cosmic-ray in this venv (make mutation installs it)", file=sys.stderr)
@@ -251,12 +262,15 @@ def main() -> int:
         _print(report, args.out)
         return 0
 
-    started = time.perf_counter()
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
         results = list(pool.map(lambda name: run_group(name, work, log), args.groups))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True).stdout.strip()
-    report = {"commit": commit, "wall_time_s": time.perf_counter() - started, "groups": results,
+    if args.merge_into:
+        earlier = json.loads(Path(args.merge_into).read_text())
+        results = [g for g in earlier["groups"] if g["group"] not in args.groups] + results
+        results.sort(key=lambda g: list(GROUPS).index(g["group"]))
+    report = {"commit": commit, "wall_time_s": sum(g.get("wall_time_s", 0.0) for g in results), "groups": results,
               "operators_left_out": OPERATORS_LEFT_OUT}
     Path(args.out).write_text(json.dumps(report, indent=1) + "\n")
     _print(report, args.out)

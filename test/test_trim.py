@@ -76,11 +76,13 @@ def test_untrimmable_speed_names_the_limit_it_breaks():
 
 @pytest.mark.parametrize("condition, reason", [
     ((115.0, -30.0, 90.0), "stick would be -5.162 in, outside its range -5 to 5 in"),
-    ((20.0, 0.0, 0.0), "pitch would be 93.49 deg, outside its range -40 to 40 deg"),
+    ((20.0, 0.0, 0.0), "pitch would be 89.56 deg, outside its range -40 to 40 deg"),
     ((120.0, 0.0, 0.0, -0.5), "thrust coefficient C_T/sigma would be -0.04462, outside its range 0.0001 to 0.17"),
 ])
 def test_a_trim_beyond_a_limit_names_the_limit_and_the_value_it_would_need(condition, reason):
-    """The Newton solution exists but breaks a limit: the message gives the value in the limit's own unit."""
+    """The Newton solution exists but breaks a limit: the message gives the value in the limit's own unit.
+    Where several starts reach solutions beyond a limit (20 kn in airplane mode), the first start's is named,
+    so the compiled and the interpreted model name the same one."""
     result = trim(*condition, raise_on_failure=False)
     assert result.status == "failed" and result.message.endswith(reason), result.message
 

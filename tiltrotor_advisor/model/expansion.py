@@ -17,9 +17,11 @@ equations twice per point:
 
 At the point itself the Taylor polynomials carry the fit's value, gradient
 and Hessian exactly (the series is a polynomial in c and s, fourier_fit.py),
-and Newton steps from the converged root reproduce the root's value and
-derivatives to about 1e-10.  The optimizer therefore sees the same value,
-gradient and Hessian as from DIRECT, at a fraction of the cost: no
+and Newton steps from the converged root reproduce the root's value, its
+gradient to 2e-10 and its Hessian to 7e-7 of their size (test_rotor.py; the
+safeguard of the steps keeps them from being Newton's exactly).  The
+optimizer therefore sees the value, gradient and Hessian of DIRECT to those
+digits, at a fraction of the cost: no
 derivative runs through the 48-harmonic recurrences or the 12 Newton steps.
 """
 

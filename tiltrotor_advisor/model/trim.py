@@ -127,6 +127,7 @@ def trim(speed_kn: float, flight_path_angle_deg: float, nacelle_deg: float, acce
     condition = [speed_kn * KNOT_TO_FT_S, gamma, nacelle, acceleration_g * GRAVITY_FT_S2]
     parameters = np.r_[condition, params.as_vector()]
     best, best_norm, reason = None, math.inf, "Newton did not converge from any start"
+    violations = []  # of the solutions that break a limit, in the order of the starts
     for start in _starts(gamma, nacelle, guess):
         z = np.array(rootfinder(start, parameters)).ravel()
         norm = float(report(z, parameters)[0])
@@ -136,8 +137,9 @@ def trim(speed_kn: float, flight_path_angle_deg: float, nacelle_deg: float, acce
         if violation is None:
             best, best_norm = z, norm
             break
-        if norm < best_norm:
-            best_norm, reason = norm, violation
+        violations.append(violation)
+    if violations:  # the first start's: their residuals are all round-off, so choosing by them is chance
+        reason = violations[0]
     description = (f"speed {speed_kn:g} kn, flight-path angle {flight_path_angle_deg:g} deg, nacelle "
                    f"{nacelle_deg:g} deg, acceleration {acceleration_g:g} g, weight {params.weight_lb:g} lb")
     if best is None:
