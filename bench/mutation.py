@@ -18,6 +18,7 @@ import argparse
 import json
 import os
 import shutil
+import socket
 import subprocess
 import sys
 import tempfile
@@ -76,13 +77,56 @@ OPERATORS_LEFT_OUT = [rf"core/ReplaceBinaryOperator_(?!({'|'.join(KEPT_REPLACEME
                       r"core/RemoveDecorator"]
 
 
-def _config(group: dict, clone: Path) -> str:
+def _config(group: dict, worker_urls: list[str]) -> str:
+    """cosmic-ray's configuration: one mutant at a time here (``local``), or one per worker (``http``)."""
     modules = ", ".join(f'"tiltrotor_advisor/{m}"' for m in group["modules"])
     tests = " ".join(group["tests"])
     excluded = ", ".join(json.dumps(pattern) for pattern in OPERATORS_LEFT_OUT)
+    distributor = (f'name = "http"\n\n[cosmic-ray.distributor.http]\nworker-urls = {json.dumps(worker_urls)}\n'
+                   if worker_urls else 'name = "local"\n')
     return (f'[cosmic-ray]\nmodule-path = [{modules}]\ntimeout = {group["timeout_s"]}\nexcluded-modules = []\n'
-            f'test-command = "{PYTEST} {tests}"\n\n[cosmic-ray.distributor]\nname = "local"\n\n'
+            f'test-command = "{PYTEST} {tests}"\n\n[cosmic-ray.distributor]\n{distributor}\n'
             f'[cosmic-ray.filters.operators-filter]\nexclude-operators = [{excluded}]\n')
+
+
+def _clone(path: Path) -> Path:
+    if path.exists():
+        shutil.rmtree(path)
+    subprocess.run(["git", "clone", "--quiet", "--local", str(ROOT), str(path)], check=True)
+    return path
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def _start_workers(name: str, work: Path, count: int, log) -> tuple[list, list[str]]:
+    """``count`` cosmic-ray HTTP workers, each in a clone of its own (a worker mutates the files it runs)."""
+    workers, urls = [], []
+    for index in range(count):
+        clone = _clone(work / f"{name}_worker{index}")
+        port = _free_port()
+        log(f"[{name}] worker {index} on port {port} in {clone}")
+        workers.append(subprocess.Popen([str(BIN / "cosmic-ray"), "http-worker", "--port", str(port)], cwd=clone,
+                                        env=_environment(clone), stdout=subprocess.DEVNULL,
+                                        stderr=subprocess.DEVNULL))
+        urls.append(f"http://127.0.0.1:{port}")
+    for url, worker in zip(urls, workers):  # listening before the first mutant is sent
+        host, port = url.removeprefix("http://").split(":")
+        deadline = time.monotonic() + 60.0
+        while True:
+            if worker.poll() is not None:
+                raise RuntimeError(f"[{name}] the worker at {url} stopped at once")
+            try:
+                socket.create_connection((host, int(port)), timeout=1.0).close()
+                break
+            except OSError:
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"[{name}] the worker at {url} never listened") from None
+                time.sleep(0.2)
+    return workers, urls
 
 
 def _environment(clone: Path) -> dict:
@@ -93,14 +137,11 @@ def _environment(clone: Path) -> dict:
     return environment
 
 
-def run_group(name: str, work: Path, log) -> dict:
+def run_group(name: str, work: Path, log, workers: int = 1) -> dict:
     group = GROUPS[name]
-    clone = work / name
-    if clone.exists():
-        shutil.rmtree(clone)
-    subprocess.run(["git", "clone", "--quiet", "--local", str(ROOT), str(clone)], check=True)
+    clone = _clone(work / name)
     config, session = clone / "mutation.toml", clone / "mutation.sqlite"
-    config.write_text(_config(group, clone))
+    config.write_text(_config(group, []))
     environment = _environment(clone)
 
     def step(*command):
@@ -119,7 +160,16 @@ def run_group(name: str, work: Path, log) -> dict:
     if baseline.returncode != 0:  # reported, and the other groups go on
         log(f"[{name}] the tests fail without any mutation:\n{baseline.stdout[-3000:]}")
         return {**described, "error": "the tests fail without any mutation", "output": baseline.stdout[-3000:]}
-    step(str(BIN / "cosmic-ray"), "exec", str(config), str(session))
+    processes = []
+    try:
+        if workers > 1:
+            processes, urls = _start_workers(name, work, workers, log)
+            config.write_text(_config(group, urls))
+        step(str(BIN / "cosmic-ray"), "exec", str(config), str(session))
+    finally:
+        for process in processes:
+            process.terminate()
+            process.wait(timeout=30)
     dump = step(str(BIN / "cosmic-ray"), "dump", str(session)).stdout
     return {**described, "wall_time_s": time.perf_counter() - started, **_summarise(dump)}
 
@@ -240,7 +290,9 @@ def _print(report: dict, out: str) -> None:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--groups", nargs="+", default=list(GROUPS), choices=list(GROUPS))
-    parser.add_argument("--jobs", type=int, default=2, help="groups run at once (each one mutant at a time)")
+    parser.add_argument("--jobs", type=int, default=2, help="groups run at once")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="mutants of a group tested at once, each by a cosmic-ray HTTP worker in its own clone")
     parser.add_argument("--work", default=None, help="folder for the clones (default: a temporary one)")
     parser.add_argument("--out", default=str(ROOT / "bench" / "mutation_results.json"))
     parser.add_argument("--recheck", metavar="RESULTS", help="only re-test the survivors of this earlier run")
@@ -263,7 +315,7 @@ def main() -> int:
         return 0
 
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        results = list(pool.map(lambda name: run_group(name, work, log), args.groups))
+        results = list(pool.map(lambda name: run_group(name, work, log, args.workers), args.groups))
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
                             text=True).stdout.strip()
     if args.merge_into:
