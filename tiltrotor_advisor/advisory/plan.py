@@ -2,16 +2,17 @@
 
 At start-up the analysis of optimal/decision.py is run once for the weight, model parameters and
 procedure (or read back from the disk cache, keyed by all of them and by the source of everything that
-shapes a plan): CTO and RTO runway, optimal trajectories and warm starts for a failure at each analysed
-point along the takeoff, and the TDP.  The advisor node asks the plan, never its insides: ``advise`` for a
-state, ``nearest`` and ``reference`` for the trajectories to publish; advisory/replan.py re-plans from it.
+shapes a plan; a file of arrays and JSON that cannot execute, advisory/plan_store.py): CTO and RTO runway,
+optimal trajectories and warm starts for a failure at each analysed point along the takeoff, and the TDP.
+The advisor node asks the plan, never its insides: ``advise`` for a state, ``nearest`` and ``reference`` for
+the trajectories to publish; advisory/replan.py re-plans from it.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-import pickle
+import logging
 import time
 from dataclasses import asdict, dataclass, replace
 from functools import cached_property
@@ -26,10 +27,12 @@ from ..optimal.decision import decision_curve
 from ..optimal.decision_rule import decide
 from ..takeoff.procedure import GroundRejection, Kinematics, TakeoffProcedure
 from ..takeoff.rules import CTO, PROBLEMS, RTO
+from .plan_store import PlanFileError, read_plan_file, write_plan_file
 
-PLAN_FORMAT = 2  # bump when the cached plan's layout changes
+PLAN_FORMAT = 3  # bump when the cached plan's layout changes (3: plan_store's .npz, before it a pickle)
 # everything that shapes a plan: the model, the procedure, the optimiser and decision analysis, this package
 SHAPED_BY = ("model", "takeoff", "optimal", "advisory")
+LOG = logging.getLogger("tiltrotor_advisor.plan")
 
 
 @dataclass(frozen=True)
@@ -174,6 +177,39 @@ def _planned(entry: dict, problem: str) -> PlannedSolution:
                            solved.get("solver_status", ""), solved.get("warm"))
 
 
+def plan_path(folder: Path, key: str) -> Path:
+    return Path(folder) / f"plan_{key}.npz"
+
+
+def _plan_from(content: dict) -> DecisionPlan:
+    """The DecisionPlan of a plan file's content (its dataclasses stored as dicts of their fields)."""
+    failures = [PlannedFailure(**{**failure, "cto": PlannedSolution(**failure["cto"]),
+                                  "rto": PlannedSolution(**failure["rto"])}) for failure in content["failures"]]
+    return DecisionPlan(**{**content, "params": Parameters().with_values(**content["params"]),
+                           "procedure": TakeoffProcedure(**content["procedure"]), "failures": failures,
+                           "from_cache": True})
+
+
+def load_plan(path: Path, key: str) -> DecisionPlan | None:
+    """The cached plan of ``key`` at ``path``, or None: no file there, or one that is damaged, foreign, stale
+    or tampered with; then one warning says which file and why, and the caller computes the plan again."""
+    if not path.exists():
+        return None
+    try:
+        return _plan_from(read_plan_file(path, key, PLAN_FORMAT))
+    except PlanFileError as error:
+        reason = str(error)
+    except Exception as error:  # fields that match their digest but make no plan: written so by hand
+        reason = f"damaged: its fields do not make a plan ({type(error).__name__}: {error})"
+    LOG.warning("decision plan cache %s ignored (%s): the plan is computed again", path, " ".join(reason.split()))
+    return None
+
+
+def save_plan(plan: DecisionPlan, path: Path) -> None:
+    """Write the plan to ``path`` (atomically: advisory/plan_store.py), for load_plan."""
+    write_plan_file(path, plan, PLAN_FORMAT)
+
+
 def compute_plan(params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(), governor: str = "off",
                  use_cache: bool = True, cache_folder: Path | None = None) -> DecisionPlan:
     """The decision analysis with every solution kept; read from / written to the disk cache in
@@ -181,16 +217,11 @@ def compute_plan(params: Parameters, procedure: TakeoffProcedure = TakeoffProced
     params.validate()
     procedure.validate()
     key = plan_key(params, procedure, governor)
-    path = Path(cache_folder or plan_cache_dir()) / f"plan_{key}.pkl"
-    if use_cache and path.exists():
-        try:
-            with path.open("rb") as stream:
-                plan = pickle.load(stream)
-            if isinstance(plan, DecisionPlan) and plan.key == key:
-                plan.from_cache = True
-                return plan
-        except Exception:  # a damaged or foreign file: compute again and overwrite it
-            pass
+    path = plan_path(cache_folder or plan_cache_dir(), key)
+    if use_cache:
+        plan = load_plan(path, key)
+        if plan is not None:
+            return plan
     started = time.perf_counter()
     curve = decision_curve(params, procedure, governor, keep=True)
     failures, kinematics = [], Kinematics(procedure, params.wind_kn)
@@ -205,9 +236,5 @@ def compute_plan(params: Parameters, procedure: TakeoffProcedure = TakeoffProced
                                        _planned(entry, CTO), rto))
     plan = DecisionPlan(params, procedure, governor, failures, decide(curve), key, time.perf_counter() - started)
     if use_cache:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        temporary = path.with_suffix(".tmp")
-        with temporary.open("wb") as stream:
-            pickle.dump(plan, stream)
-        temporary.replace(path)
+        save_plan(plan, path)
     return plan
