@@ -9,6 +9,7 @@ import solver_speed
 import study_speed
 import tdp_speed
 import ros_latency
+import advisor_core_speed
 import whatif_speed
 import campaign_safety
 import charts_speed
@@ -20,6 +21,7 @@ def main() -> None:
     results["solver_speed"] = solver_speed.main()
     results["study_speed"] = study_speed.main()
     results["tdp_speed"] = tdp_speed.main()
+    results["advisor_core_speed"] = advisor_core_speed.main()
     results["ros_latency"] = ros_latency.main()
     results["whatif_speed"] = whatif_speed.main()
     results["campaign_safety"] = campaign_safety.main()

@@ -112,6 +112,7 @@ class PerformanceMonitor:
         self.params = params
         self.planned_acceleration_g = planned_acceleration_g
         self._parameters = params.as_vector()
+        self._density_index = Parameters.names().index("air_density")
         self._window: deque = deque()
         self._window_on_ground: bool | None = None
         self._weights: deque = deque(maxlen=RECENT_SAMPLES)
@@ -136,9 +137,7 @@ class PerformanceMonitor:
         u_dot, w_dot = _slope(times, u), _slope(times, w)
         g, planned = GRAVITY_FT_S2, self.params.weight_lb
         density = self._effective_density(state, control, power_required_hp)
-        parameters = self._parameters
-        if math.isfinite(density):
-            parameters = self.params.with_values(air_density=density).as_vector()
+        parameters = self._parameters if not math.isfinite(density) else self._at_density(density)
         derivative = np.array(model().derivative(state, control, 0.0, parameters)).ravel()
         theta, q = float(state[PITCH]), float(state[PITCH_RATE])
         # eqs. (1)-(2) at the planned weight give the forces: g X = W (u'_model + q w + g sin theta)
@@ -154,14 +153,22 @@ class PerformanceMonitor:
         self._accelerations.append(_slope(times, speed) / g)
         self.samples += 1
 
+    def _at_density(self, density: float) -> list:
+        """The parameter vector with another air density.  Not through Parameters.with_values: it validates
+        every parameter (0.9 ms of the 2.7 ms a state took here) and would raise for a density inside
+        DENSITY_RANGE but outside the parameter's own range (0.0015-0.0030 slug/ft^3), which the secant steps
+        may try; the model's equations hold there as well."""
+        vector = list(self._parameters)
+        vector[self._density_index] = float(density)
+        return vector
+
     def _effective_density(self, state, control, power_required_hp: float) -> float:
         """The density at which the model's power required is the measured one (NaN if none in DENSITY_RANGE)."""
         planned = self.params.air_density
         outputs = model().outputs
 
         def power_hp(density):
-            vector = self.params.with_values(air_density=density).as_vector()
-            return float(outputs(state, control, vector)[0]) / HP_TO_FT_LB_S
+            return float(outputs(state, control, self._at_density(density))[0]) / HP_TO_FT_LB_S
 
         low, high = planned, planned * 1.1
         p_low, p_high = power_hp(low), power_hp(high)
