@@ -13,6 +13,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/data/xv15", glob("tiltrotor_advisor/data/xv15/*")),
+        ("share/" + package_name + "/config", glob("config/*.yaml")),  # --ros-args --params-file
     ],
     install_requires=["setuptools", "numpy", "scipy", "casadi>=3.6", "pyyaml", "matplotlib", "mcap>=1.6",
                       "rosbags>=0.11"],

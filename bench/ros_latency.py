@@ -6,7 +6,10 @@ nominal takeoff (the simulation core, no failure) and times each advisory from t
 header stamp (publish time) to its arrival here; then it publishes a failure state and times the active
 reference trajectory's arrival.  Each failure needs a fresh advisor (it re-plans once), so the re-plan
 figure is over FAILURE_HEIGHTS_FT, one advisor each.
-Targets (issue 5): advisory latency p99 under 20 ms; re-plan under 200 ms.
+The first advisor is run twice, without and with message authentication (issue 16: a key file, every state
+signed here and verified there, every advisory signed there and verified here), for the latency of each.
+Targets: advisory latency p99 under 20 ms (issue 5) and under 10 ms with authentication on (issue 16);
+re-plan under 200 ms.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-P99_TARGET_MS, REPLAN_TARGET_MS = 20.0, 200.0
+P99_TARGET_MS, AUTHENTICATED_P99_TARGET_MS, REPLAN_TARGET_MS = 20.0, 10.0, 200.0
 STATES = 1000  # 20 s at 50 Hz
 FAILURE_HEIGHTS_FT = (5.0, 10.0, 20.0, 30.0)
 
@@ -39,6 +42,7 @@ def _nominal_states(count: int) -> tuple[list, float]:
 def _failure_state(height_ft: float):
     from tiltrotor_advisor.model.units import KNOT_TO_FT_S
     from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.model.states import ground_speed_ft_s
     from tiltrotor_advisor.advisory.planner_process import warm_up_request
     from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
     from tiltrotor_advisor.takeoff.rules import CONTINUE
@@ -47,20 +51,31 @@ def _failure_state(height_ft: float):
                            power_available_hp=request.power_before_failure_hp,
                            power_required_hp=request.power_before_failure_hp, engine_status=(0, 1),
                            phase="pilot_delay", airspeed_kn=math.hypot(*request.state[:2]) / KNOT_TO_FT_S,
-                           flight_path_angle_deg=8.0)
+                           flight_path_angle_deg=8.0, wind_kn=0.0,  # still air: the ground speed is x'
+                           ground_speed_kn=ground_speed_ft_s(request.state) / KNOT_TO_FT_S)
 
 
-def _run_advisor(environment, logs: Path, index: int, states: list, failure_height_ft: float) -> dict:
+def _run_advisor(environment, logs: Path, index: int, states: list, failure_height_ft: float,
+                 key_file: Path | None = None) -> dict:
     import rclpy
     from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
     from tiltrotor_advisor.nodes.qos import LATCHED, STREAM
     from tiltrotor_advisor.nodes.conversion import state_message
     from tiltrotor_advisor.nodes.harness import Collector, start_node, stop_process
-    log = logs / f"advisor_{index}.log"
-    process = start_node("advisor", {"runway_available_ft": 1000.0}, log, environment)
+    from tiltrotor_advisor.nodes.authentication import authentic
+    from tiltrotor_advisor.security.keys import load_key
+    log = logs / f"advisor_{index}{'_keyed' if key_file else ''}.log"
+    # the failure comes after the nominal states in state time: a step the input guard allows here
+    parameters = {"runway_available_ft": 1000.0, "max_state_step_s": 60.0}
+    key = load_key(key_file) if key_file else None
+    if key_file:
+        parameters["auth_key_file"] = str(key_file)
+    process = start_node("advisor", parameters, log, environment)
     collector = Collector(f"bench_{index}", {"/tiltrotor/advisory": (Advisory, STREAM),
                                              "/tiltrotor/reference/active": (ReferenceTrajectory, LATCHED)},
-                          {"/tiltrotor/state": (AircraftState, STREAM)})
+                          {"/tiltrotor/state": (AircraftState, STREAM)}, key=key)
+    received_bytes = []  # the advisories as they came, to verify
+    collector.node.create_subscription(Advisory, "/tiltrotor/advisory", received_bytes.append, STREAM, raw=True)
     clock = rclpy.clock.Clock()
     try:
         deadline = time.monotonic() + 300.0
@@ -80,9 +95,14 @@ def _run_advisor(environment, logs: Path, index: int, states: list, failure_heig
                            timeout_s=10.0)  # the last state answered
         arrived = [(wall, m) for _, wall, m in collector.received_with_times("/tiltrotor/advisory")[first:]
                    if m.status == Advisory.STATUS_OK]
+        if key is not None:  # every advisory verifies here too (its cost is the subscriber's, not in the latency)
+            unverified = [data for data in received_bytes if not authentic(key, data)]
+            if unverified or len(received_bytes) < len(arrived) or not all(m.authenticated for _, m in arrived):
+                raise RuntimeError(f"{len(unverified)} advisories of {len(received_bytes)} did not verify")
         latencies = [(wall - (m.state_stamp.sec * 10 ** 9 + m.state_stamp.nanosec)) / 1e6 for wall, m in arrived]
         decision = [m.decision_time_ms for _, m in arrived]
         failure = state_message(_failure_state(failure_height_ft), clock.now().to_msg())
+        failure.time_s = max(failure.time_s, states[-1].time_s + 0.02)
         sent_ns = failure.header.stamp.sec * 10 ** 9 + failure.header.stamp.nanosec
         collector.publish("/tiltrotor/state", failure)
         collector.wait_for("/tiltrotor/reference/active", timeout_s=30.0)
@@ -102,12 +122,16 @@ def main() -> dict:
     environment = private_environment()
     states, step_ms = _nominal_states(STATES)  # step_ms: the simulator node's work per 50 Hz tick
     logs = Path(tempfile.mkdtemp(prefix="ros_latency_"))
+    from tiltrotor_advisor.security.keys import write_key
+    key_file = write_key(logs / "auth.key")
     rclpy.init()
     try:
         runs = [_run_advisor(environment, logs, i, states if i == 0 else states[:100], height)
                 for i, height in enumerate(FAILURE_HEIGHTS_FT)]
+        keyed = _run_advisor(environment, logs, 0, states, FAILURE_HEIGHTS_FT[0], key_file)
     finally:
         rclpy.shutdown()
+    keyed_latencies = np.array(keyed["latencies_ms"])
     latencies = np.array(runs[0]["latencies_ms"])
     decision = np.array(runs[0]["decision_ms"])
     replans = np.array([r["replan_ms"] for r in runs])
@@ -122,12 +146,26 @@ def main() -> dict:
         "replan_runways_ft": [r["replan_runway_ft"] for r in runs],
         "latency_p99_target_ms": P99_TARGET_MS, "latency_p99_met": bool(np.percentile(latencies, 99) < P99_TARGET_MS),
         "replan_target_ms": REPLAN_TARGET_MS, "replan_met": bool(replans.max() < REPLAN_TARGET_MS),
+        "authenticated_advisories_received": keyed["answered"],
+        "authenticated_latency_p50_ms": float(np.percentile(keyed_latencies, 50)),
+        "authenticated_latency_p99_ms": float(np.percentile(keyed_latencies, 99)),
+        "authenticated_latency_max_ms": float(keyed_latencies.max()),
+        "authenticated_callback_p99_ms": float(np.percentile(keyed["decision_ms"], 99)),
+        "authenticated_to_plain_p99_ratio": float(np.percentile(keyed_latencies, 99) / np.percentile(latencies, 99)),
+        "authenticated_latency_p99_target_ms": AUTHENTICATED_P99_TARGET_MS,
+        "authenticated_latency_p99_met": bool(np.percentile(keyed_latencies, 99) < AUTHENTICATED_P99_TARGET_MS),
     }
     print(f"advisory latency at 50 Hz over DDS ({figures['advisories_received']}/{figures['states_sent']} answered): "
           f"p50 {figures['latency_p50_ms']:.2f} ms, p99 {figures['latency_p99_ms']:.2f} ms, max "
           f"{figures['latency_max_ms']:.2f} ms (target p99 < {P99_TARGET_MS:g} ms: "
           f"{'met' if figures['latency_p99_met'] else 'NOT met'}); in the callback p50 {figures['callback_p50_ms']:.2f} "
           f"/ p99 {figures['callback_p99_ms']:.2f} ms")
+    print(f"with authentication ({figures['authenticated_advisories_received']}/{STATES} answered, every advisory "
+          f"verified): p50 {figures['authenticated_latency_p50_ms']:.2f} ms, p99 "
+          f"{figures['authenticated_latency_p99_ms']:.2f} ms, max {figures['authenticated_latency_max_ms']:.2f} ms, "
+          f"p99 {figures['authenticated_to_plain_p99_ratio']:.2f} x without (target p99 < "
+          f"{AUTHENTICATED_P99_TARGET_MS:g} ms: {'met' if figures['authenticated_latency_p99_met'] else 'NOT met'}); "
+          f"in the callback p99 {figures['authenticated_callback_p99_ms']:.2f} ms")
     print(f"re-plan after a failure (state published -> active trajectory received), failures at "
           f"{', '.join(f'{h:g}' for h in FAILURE_HEIGHTS_FT)} ft: "
           f"{', '.join(f'{r:.0f}' for r in replans)} ms, median {figures['replan_median_ms']:.0f} ms, max "

@@ -71,7 +71,9 @@ def ros(tmp_path_factory):
 def _advisor(ros, name, **parameters):
     environment, logs = ros
     environment = {**environment, "TILTROTOR_PLAN_CACHE_DIR": os.environ["TILTROTOR_PLAN_CACHE_DIR"]}  # this test's
-    process = start_node("advisor", {"runway_available_ft": 1000.0, **parameters}, logs / f"{name}.log", environment)
+    # these tests jump in state time (to the failure at 11.5 s): the guard's TIME_JUMP is tested in test_trust.py
+    process = start_node("advisor", {"runway_available_ft": 1000.0, "max_state_step_s": 30.0, **parameters},
+                         logs / f"{name}.log", environment)
     collector = Collector(f"test_{name}", TOPICS, {"/tiltrotor/state": (AircraftState, STREAM)})
     return process, collector, logs / f"{name}.log"
 

@@ -10,7 +10,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "tiltrotor_advisor"
 # docs/architecture.md: each subpackage (or root module) on its floor; a module imports only from its own
 # subpackage or from floors below.  Subpackages on one floor are independent of each other.
 LAYERS = {
-    "output": 0, "plotting": 0, "launch": 0,
+    "output": 0, "plotting": 0, "launch": 0, "security": 0,
     "model": 1,
     "takeoff": 2,
     "optimal": 3, "simulation": 3, "recording": 3,

@@ -83,7 +83,8 @@ def aircraft_state(store, values, failed, stamp_ns):
     fields.setdefault("ground_speed_kn", fields["u_ft_s"] / 1.6878098571011957)  # level: u, in kn
     fields.setdefault("wind_kn", 0.0)
     return store.types["tiltrotor_msgs/msg/AircraftState"](
-        header=header(store, stamp_ns), engine_status=np.array([0, 1 if failed else 0], dtype=np.uint8), **fields)
+        header=header(store, stamp_ns), engine_status=np.array([0, 1 if failed else 0], dtype=np.uint8), **fields,
+        **UNSIGNED)
 
 
 ADVICE_FROM_THE_AIRCRAFT = dict(  # the fields of issue 14, as a nominal advisory would fill them
@@ -93,12 +94,15 @@ ADVICE_FROM_THE_AIRCRAFT = dict(  # the fields of issue 14, as a nominal advisor
     performance_confident=True, estimated_weight_lb=15010.0, estimated_weight_uncertainty_lb=3.0,
     estimated_air_density=0.0023769, measured_acceleration_g=0.2, acceleration_shortfall_g=0.0,
     whatif_uses_estimate=True, performance_detail="",
-    wind_assumed_kn=0.0, wind_source=0, wind_estimated_kn=0.3, wind_estimate_uncertainty_kn=0.1)  # and of issue 15
+    wind_assumed_kn=0.0, wind_source=0, wind_estimated_kn=0.3, wind_estimate_uncertainty_kn=0.1,  # and of issue 15
+    input_issue=0, state_sequence=0, states_rejected=0, authenticated=False, weight_lb=14000.0,  # of issue 16
+    state_publishers=1)
+UNSIGNED = dict(sequence=0, mac=np.zeros(32, dtype=np.uint8))  # issue 16: no key, so no mac
 
 
 def advisory(store, k, state_stamp_ns, state_time_s, latency_ns, *, status=0, past_tdp=False, action=0,
              engine_failed=False, plan_status=1, decision_time_ms=0.5):
-    return store.types["tiltrotor_msgs/msg/Advisory"](**ADVICE_FROM_THE_AIRCRAFT,
+    return store.types["tiltrotor_msgs/msg/Advisory"](**ADVICE_FROM_THE_AIRCRAFT, **UNSIGNED,
         header=header(store, state_stamp_ns + latency_ns), state_stamp=stamp(store, state_stamp_ns),
         state_time_s=state_time_s, status=status, status_detail="", past_tdp=past_tdp, action=action,
         engine_failed=engine_failed, takeoff_allowed=True, runway_available_ft=900.0, cto_runway_required_ft=700.0,
@@ -121,7 +125,7 @@ def reference(store, stamp_ns, kind, source, runway_ft, start_s, samples, active
     return store.types["tiltrotor_msgs/msg/ReferenceTrajectory"](
         header=header(store, stamp_ns), kind=kind, source=source, active=active, solver_status="optimal",
         runway_required_ft=runway_ft, failure_distance_ft=360.0, failure_height_ft=10.0, failure_speed_kn=35.0,
-        start_time_s=start_s, points=points)
+        start_time_s=start_s, points=points, **UNSIGNED)
 
 
 def cto_reference(tau):
@@ -283,7 +287,8 @@ def test_advisory_latency_and_status_counts(cto):
     assert latency["max_ms"] == pytest.approx(25.0)
     assert latency["decision_time_p50_ms"] == pytest.approx(0.5)
     assert latency["decision_time_max_ms"] == pytest.approx(2.0)
-    assert cto["advisory_status"] == {"OK": 521, "STALE": 3, "INPUT_INVALID": 0, "INITIALISING": 5}
+    assert cto["advisory_status"] == {"OK": 521, "STALE": 3, "INPUT_INVALID": 0, "INITIALISING": 5, "INPUT_REJECTED": 0,
+                                      "INACTIVE": 0, "INPUT_SUSPECT": 0}
     plans = cto["plan_status"]
     assert plans["NONE"] == 5 and plans["PRECOMPUTED"] == 296 and plans["FALLBACK"] == 0
     assert plans["REPLANNING"] == 7 and plans["REPLANNED"] == 526 - 5 - 296 - 7 + 3

@@ -1,6 +1,7 @@
 """`tiltrotor demo` end to end: three node processes over real DDS, a bag, its analysis, and rosbags."""
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -78,3 +79,34 @@ def test_demo_bad_input_exits_2_before_starting_anything(tmp_path):
                            "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "20000" in done.stderr and "16000" in done.stderr
     assert not (tmp_path / "out" / "logs").exists()
+
+
+def test_an_authenticated_demo_signs_everything_and_the_bag_shows_it(tmp_path):
+    """Every node with one key (issue 16): the takeoff flies as without, every recorded state, advisory and
+    reference authenticates and is in sequence; with another key none does; a key others can read is refused."""
+    from tiltrotor_advisor.security.keys import write_key
+    key = write_key(tmp_path / "auth.key")
+    result = _demo(tmp_path, "--auth-key-file", str(key))
+    auth = result["authentication"]
+    assert auth["all_authentic"], auth
+    topics = auth["topics"]
+    for topic in ("/tiltrotor/state", "/tiltrotor/advisory", "/tiltrotor/reference/cto", "/tiltrotor/reference/rto",
+                  "/tiltrotor/reference/active"):
+        assert topics[topic]["messages"] > 0 and topics[topic]["authentic"] == topics[topic]["messages"], topic
+    assert result["decision"]["detected"]["action"] == "CONTINUE"
+    assert result["runway"]["kind"] == "CTO" and abs(result["runway"]["used_minus_planned_ft"]) < 10.0
+    assert result["advisory_status"]["INPUT_REJECTED"] == 0 and result["advisory_status"]["INPUT_INVALID"] == 0
+    recorder_log = Path(result["run"]["logs"]["recorder"]).read_text()
+    summary = next(line for line in recorder_log.splitlines() if line.startswith("recorder: authentication:"))
+    assert "/tiltrotor/state" in summary and not re.search(r" [1-9][0-9]* not", summary), summary
+
+    other = write_key(tmp_path / "other.key")
+    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "analyze", result["run"]["bag"],
+                           "--auth-key-file", str(other), "--json"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    forged = json.loads(done.stdout)["authentication"]
+    assert not forged["all_authentic"] and all(c["authentic"] == 0 for c in forged["topics"].values())
+    other.chmod(0o644)
+    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "analyze", result["run"]["bag"],
+                           "--auth-key-file", str(other)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and "readable by group or others" in done.stderr and str(other) in done.stderr

@@ -30,11 +30,12 @@ def ros_environment(domain_id: int | None = None) -> dict:
     return environment
 
 
-def node_command(node: str, parameters: dict) -> list[str]:
-    """The node's console script if it is on PATH beside this Python, else ``python -m``."""
+def node_command(node: str, parameters: dict, params_file=None) -> list[str]:
+    """The node's console script if it is on PATH beside this Python, else ``python -m``; ``params_file`` (a
+    YAML such as config/advisor.yaml) first, the ``parameters`` over it."""
     script = Path(sys.executable).parent / f"{node}_node"
     command = [str(script)] if script.exists() else [sys.executable, "-m", f"tiltrotor_advisor.nodes.{node}"]
-    arguments = ["--ros-args"]
+    arguments = ["--ros-args"] + (["--params-file", str(params_file)] if params_file else [])
     for name, value in parameters.items():
         if isinstance(value, bool):
             value = "true" if value else "false"
@@ -72,11 +73,12 @@ def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0,
              real_time_factor: float = 1.0, domain_id: int | None = None, timeout_s: float = 1200.0,
              model_parameters: list[str] = (), failure_distance_ft: float | None = None,
              failure_time_s: float | None = None, simulator_overrides: dict | None = None,
-             progress=print) -> dict:
+             auth_key_file: str | None = None, progress=print) -> dict:
     """Run the scenario; returns {bag, exit_codes, logs, domain_id}.  Raises RuntimeError if a node fails.
 
     ``simulator_overrides``: parameters of the simulator node alone (the actual aircraft: weight_lb,
-    acceleration_g, model_parameters, ...), the advisor keeping what it was configured with."""
+    acceleration_g, model_parameters, ...), the advisor keeping what it was configured with.  ``auth_key_file``:
+    every node signs and verifies with that key (docs/security.md)."""
     bag_name = bag_name or "demo_" + datetime.now(timezone.utc).strftime("%Y%m%d_%H%M%S")
     bag_folder, log_folder = Path(bag_folder), Path(log_folder)
     log_folder.mkdir(parents=True, exist_ok=True)
@@ -98,6 +100,9 @@ def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0,
                       "wait_for_plan_s": 900.0,  # a first start on a machine compiles the model and plans: ~1 min
                       **model, **(simulator_overrides or {})},
     }
+    if auth_key_file:
+        for node in NODES:
+            parameters[node]["auth_key_file"] = str(auth_key_file)
     processes, logs = {}, {}
     started = time.monotonic()
 

@@ -11,11 +11,12 @@ import argparse
 import sys
 
 from ..model.parameters import ParameterError
-from . import (analyze, campaign, charts, demo, fit_figures, params, power_curve, recover_bag, solve, study, tdp,
-               trim)
+from . import (analyze, campaign, charts, demo, fit_figures, keygen, params, power_curve, recover_bag, solve, study,
+               tdp, trim)
 from .common import EXIT_BAD_INPUT, BadInput
 
-COMMANDS = (params, trim, power_curve, solve, study, tdp, charts, fit_figures, demo, campaign, recover_bag, analyze)
+COMMANDS = (params, trim, power_curve, solve, study, tdp, charts, fit_figures, demo, campaign, recover_bag, analyze,
+            keygen)
 
 
 def build_parser() -> argparse.ArgumentParser:

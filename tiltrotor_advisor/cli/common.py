@@ -77,3 +77,14 @@ def emit(result: dict, out: Path | None, stem: str, figure, summary, as_json: bo
         print(summary(result))
         if out is not None:
             print(f"wrote {out / (stem + '.json')} and {out / (stem + '.png')}")
+
+
+def auth_key(path: str | None) -> bytes | None:
+    """The key of ``--auth-key-file`` (None without one); BadInput naming the file and what is wrong."""
+    if not path:
+        return None
+    from ..security.keys import KeyFileError, load_key
+    try:
+        return load_key(path)
+    except KeyFileError as error:
+        raise BadInput(str(error).replace("auth_key_file", "--auth-key-file", 1)) from None

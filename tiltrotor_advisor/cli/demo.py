@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from pathlib import Path
 
 from ..model.parameters import Parameters
-from .common import BadInput, add_model_options, emit, model_parameters, output_dir
+from .common import BadInput, add_model_options, auth_key, emit, model_parameters, output_dir
 
 NAME = "demo"
 HELP = ("the whole scenario: simulator, advisor and recorder nodes over ROS 2, an "
@@ -30,6 +31,9 @@ def add_arguments(parser) -> None:
                         help="simulated seconds per wall-clock second (default 1: real time)")
     parser.add_argument("--bag-folder", default="bags", metavar="DIR", help="bags/<name>/ is written here")
     add_model_options(parser, wind=True)
+    parser.add_argument("--auth-key-file", metavar="FILE",
+                        help="run the nodes with this key (`tiltrotor keygen FILE`): every message signed and "
+                             "verified, and the bag checked (docs/security.md)")
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--out", default="out/demo", metavar="DIR",
                         help="node logs, demo.json and demo.png (default out/demo)")
@@ -58,6 +62,7 @@ def main(args) -> int:
     actual = actual_overrides(args.actual, params)
     if not (math.isfinite(args.real_time_factor) and 0.01 <= args.real_time_factor <= 100.0):
         raise BadInput(f"--real-time-factor {args.real_time_factor:g} is outside its valid range 0.01 to 100")
+    key = auth_key(args.auth_key_file)
     out = output_dir(args.out)
     bags = output_dir(args.bag_folder)
     try:
@@ -65,12 +70,13 @@ def main(args) -> int:
                        model_parameters=assignments, failure_distance_ft=args.failure_distance,
                        failure_time_s=args.failure_time, simulator_overrides=actual,
                        real_time_factor=args.real_time_factor,
+                       auth_key_file=str(Path(args.auth_key_file).resolve()) if key else None,
                        progress=lambda line: print(line, file=sys.stderr, flush=True))
     except RuntimeError as error:
         print(f"tiltrotor demo: {error}", file=sys.stderr)
         return 1
     try:
-        recording = read_bag(run["bag"])
+        recording = read_bag(run["bag"], key)
     except BagError as error:
         print(f"tiltrotor demo: the recorded bag does not read back: {error}", file=sys.stderr)
         return 1

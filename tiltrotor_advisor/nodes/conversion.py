@@ -19,6 +19,7 @@ from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory, Tra
 
 from ..advisory.advice import RUNWAY_SOURCES, Advice
 from ..advisory.choice import REASONS
+from ..advisory.input_guard import INPUT_ISSUES, StateInput
 from ..advisory.performance import PERFORMANCE_LEVELS, PerformanceEstimate
 from ..advisory.plan import PlanReference
 from ..advisory.whatif import FlightState
@@ -49,6 +50,8 @@ REASON_CONSTANTS = _constants(Advisory, "REASON", REASONS)
 RUNWAY_SOURCE_CONSTANTS = _constants(Advisory, "SOURCE", RUNWAY_SOURCES)
 PERFORMANCE_CONSTANTS = _constants(Advisory, "PERFORMANCE", PERFORMANCE_LEVELS)
 WIND_SOURCE_CONSTANTS = _constants(Advisory, "WIND", WIND_SOURCES)
+INPUT_CONSTANTS = _constants(Advisory, "INPUT", INPUT_ISSUES)
+ENGINE_CODES = (AircraftState.ENGINE_RUNNING, AircraftState.ENGINE_FAILED)
 POINT_COLUMNS = tuple(name for name in COLUMN_NAMES if name in TrajectoryPoint.get_fields_and_field_types())
 STATE_FIELDS, CONTROL_FIELDS = STATE_COLUMNS, CONTROL_COLUMNS  # AircraftState's, by the Trajectory's names
 
@@ -95,6 +98,14 @@ def state_values(message: AircraftState) -> dict:
     values["phase"] = PHASE_NAMES.get(int(message.phase), "unknown")
     values["on_ground"] = values["phase"] in ON_THE_GROUND or values["height_ft"] <= 0.0
     return values
+
+
+def guard_input(message: AircraftState, values: dict, authentication: str | None, publishers: int) -> StateInput:
+    """What the input guard (advisory/input_guard.py) checks of a state."""
+    engines = tuple(int(s) for s in message.engine_status)
+    return StateInput(values["time_s"], values, int(message.phase), PHASE_NAMES.get(int(message.phase)), engines,
+                      all(code in ENGINE_CODES for code in engines), int(message.sequence), authentication,
+                      publishers)
 
 
 def model_state(values: dict) -> tuple[list, list]:

@@ -16,6 +16,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from ..model.parameters import ParameterError, Parameters
+from ..security.keys import KeyFileError
 from ..takeoff.procedure import TakeoffProcedure
 from ..takeoff.rules import GOVERNORS, check_governor
 
@@ -47,16 +48,24 @@ def declare_model(node: Node) -> tuple[Parameters, TakeoffProcedure, str]:
         low, high, _ = TakeoffProcedure.RANGES[name]
         declare(name, getattr(procedure, name), ParameterDescriptor(description=description,
                                                                     **float_range(low, high)))
-    value = lambda name: node.get_parameter(name).value  # noqa: E731
+    return model_from(lambda name: node.get_parameter(name).value)
+
+
+MODEL_PARAMETERS = ("weight_lb", "governor", "braking_g", "wind_kn", "model_parameters", "liftoff_speed_kn",
+                    "climb_angle_deg", "acceleration_g")  # what declare_model declares
+
+
+def model_from(value) -> tuple[Parameters, TakeoffProcedure, str]:
+    """The model, procedure and governor from ``value(name)`` of MODEL_PARAMETERS (ParameterError if bad)."""
     assignments = [a for a in value("model_parameters") if a]
-    params = nominal.with_values(**{name: value(name) for name in ("weight_lb", "braking_g", "wind_kn")}) \
+    params = Parameters().with_values(**{name: value(name) for name in ("weight_lb", "braking_g", "wind_kn")}) \
         .with_assignments(assignments).validate()
     procedure = TakeoffProcedure(liftoff_speed_kn=value("liftoff_speed_kn"), climb_angle_deg=value("climb_angle_deg"),
                                  acceleration_g=value("acceleration_g")).validate()
     return params, procedure, check_governor(value("governor"))
 
 
-BAD_PARAMETER = (ParameterError, InvalidParameterValueException, InvalidParameterTypeException,
+BAD_PARAMETER = (ParameterError, KeyFileError, InvalidParameterValueException, InvalidParameterTypeException,
                  ParameterUninitializedException)
 EXIT_BAD_PARAMETER = 2
 SPIN_PERIOD_S = 0.05  # longest wait for work; after a signal the node stops within it
@@ -103,6 +112,7 @@ def run_node(factory, program: str, args=None, done=lambda node: False) -> None:
     then a clean shutdown."""
     stop = init_stopped_by_signals(args)
     node = make_node(factory, program)
+    node.stop_requested = stop.is_set  # for a node that waits inside a callback (the advisor's configure)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:

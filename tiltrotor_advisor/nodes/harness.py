@@ -13,6 +13,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 
 from ..launch import node_command, ros_environment, stop
+from .authentication import Signer
 
 
 def private_environment() -> dict:
@@ -24,16 +25,22 @@ def private_environment() -> dict:
     return environment
 
 
-def start_node(node: str, parameters: dict, log: Path, environment: dict) -> subprocess.Popen:
+def start_node(node: str, parameters: dict, log: Path, environment: dict, params_file=None) -> subprocess.Popen:
     stream = Path(log).open("w")
-    return subprocess.Popen(node_command(node, parameters), stdout=stream, stderr=subprocess.STDOUT, env=environment)
+    return subprocess.Popen(node_command(node, parameters, params_file), stdout=stream, stderr=subprocess.STDOUT,
+                            env=environment)
 
 
 class Collector:
-    """An in-process rclpy node that records what arrives on the given topics, spun in a thread."""
+    """An in-process rclpy node that records what arrives on the given topics, spun in a thread.
 
-    def __init__(self, name: str, subscriptions: dict, publishers: dict | None = None):
+    What it publishes it numbers (``sequence``) and, with ``key``, signs, as the package's nodes do
+    (authentication.Signer, one per topic), and returns the bytes sent; ``publish(..., sign=False)`` sends a
+    message (or bytes) exactly as given."""
+
+    def __init__(self, name: str, subscriptions: dict, publishers: dict | None = None, key: bytes | None = None):
         self.node = rclpy.create_node(name)
+        self.signers = {topic: Signer(key) for topic in (publishers or {})}
         self.messages = {topic: [] for topic in subscriptions}
         self.lock = threading.Lock()
         for topic, (message_type, qos) in subscriptions.items():
@@ -69,8 +76,11 @@ class Collector:
         raise AssertionError(f"nothing on {topic} met the condition within {timeout_s:g} s "
                              f"({len(self.received(topic))} messages)")
 
-    def publish(self, topic, message):
+    def publish(self, topic, message, sign: bool = True):
+        if sign and hasattr(message, "mac"):
+            message = self.signers[topic].sign(message)
         self.publishers[topic].publish(message)
+        return message
 
     def publish_until(self, topic, message, answer_topic, condition, timeout_s: float = 10.0, period_s: float = 0.02):
         """Publish ``message`` on ``topic`` every ``period_s`` until a message on ``answer_topic`` (one that

@@ -30,6 +30,10 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from ..recording.bag_writer import DEFAULT_CHUNK_SIZE_BYTES, BagWriter
 from ..recording.errors import BagError, BagWriteError
 from ..recording.metadata import OfferedQos
+from rclpy.serialization import deserialize_message
+
+from ..security.authentication import ACCEPTED
+from .authentication import Verifier, declare_key
 from .declared import SPIN_PERIOD_S, init_stopped_by_signals, make_node
 
 PACKAGE_TOPIC_PREFIX = "/tiltrotor/"
@@ -88,6 +92,10 @@ class Recorder(Node):
             description="MCAP chunk size before compression; a killed recorder loses at most one chunk")).value
         compression = self.declare_parameter("compression", "zstd", ParameterDescriptor(
             description="chunk compression: zstd, lz4 or none")).value
+        # with a key, each message that carries a mac is also verified (and recorded as it came, whatever the
+        # verdict): the counts per topic go to the log, the first failure of a topic at once
+        self.key = declare_key(self)
+        self.verified: dict[str, list] = {}  # topic -> [verified, failed]
 
         self.ignored = set()
         self.written = 0  # messages taken from the middleware and written
@@ -127,13 +135,30 @@ class Recorder(Node):
             return
         qos = requested_qos(offers)
 
+        verifier = Verifier(self.key) if self.key is not None and "mac" in message_type.get_fields_and_field_types() \
+            else None
+
         def write(cdr, info):
             self.bag.write(topic, cdr, self.get_clock().now().nanoseconds, info["source_timestamp"])
             self.written += 1
+            if verifier is not None:
+                self.verify(topic, verifier, cdr, deserialize_message(cdr, message_type))
 
         self.create_subscription(message_type, topic, write, qos, raw=True)
         self.get_logger().info(f"recording {topic} ({type_name}, {qos.reliability.name.lower()}, "
                                f"{qos.durability.name.lower()})")
+
+
+    def verify(self, topic, verifier, cdr, message):
+        counts = self.verified.setdefault(topic, [0, 0])
+        verdict = verifier.check_and_accept(cdr, message)
+        counts[verdict != ACCEPTED] += 1
+        if verdict != ACCEPTED and counts[1] == 1:
+            self.get_logger().error(f"{topic}: a message does not authenticate ({verdict}, sequence "
+                                    f"{message.sequence}); recorded as it came, counted")
+
+    def verification_summary(self) -> str:
+        return "; ".join(f"{topic} {good} authenticated, {bad} not" for topic, (good, bad) in sorted(self.verified.items()))
 
 
 def drain(recorder, executor):
@@ -155,6 +180,8 @@ def close_bag(recorder):
         print(f"recorder: {error}", file=sys.stderr)
         summary, exit_code = recorder.bag.summary, EXIT_WRITE_FAILED
     print(f"recorder: bag {summary}", flush=True)
+    if recorder.key is not None:
+        print(f"recorder: authentication: {recorder.verification_summary() or 'no signed message'}", flush=True)
     recorder.destroy_node()
     rclpy.try_shutdown()
     return exit_code

@@ -25,7 +25,9 @@ from ..simulation.nominal import FailureTrigger
 from ..simulation.takeoff_simulation import TakeoffSimulation
 from ..simulation.wind import Gusts
 from ..takeoff.rules import PROBLEMS
+from ..security.authentication import ACCEPTED
 from . import conversion
+from .authentication import Signer, Verifier, declare_key, subscribe
 from .declared import declare_model, float_range, run_node
 from .qos import LATCHED, STREAM
 
@@ -77,6 +79,7 @@ class SimulatorNode(Node):
         declare("advisory_topic", "/tiltrotor/advisory", ParameterDescriptor(description="Advisory input"))
         declare("reference_prefix", "/tiltrotor/reference",
                 ParameterDescriptor(description="prefix of the reference topics (cto, rto, active)"))
+        key = declare_key(self)
         value = lambda name: self.get_parameter(name).value  # noqa: E731
         triggers = {name: value(f"failure_{name}") for name in ("time_s", "height_ft", "distance_ft")}
         chosen = {name: v for name, v in triggers.items() if v >= 0.0}
@@ -95,23 +98,47 @@ class SimulatorNode(Node):
         self.released = False  # brakes released: the advisor has answered a state
         self.finished = False
         prefix = value("reference_prefix").rstrip("/")
+        self.signer = Signer(key)
+        # with a key, what the advisor sends is verified per topic; forged or replayed messages are not used
+        self.verifiers = {topic: Verifier(key) for topic in ("advisory", "active", *PROBLEMS)} if key else None
+        self.forged = 0
         self.publisher = self.create_publisher(AircraftState, value("state_topic"), STREAM)
-        self.create_subscription(Advisory, value("advisory_topic"), self.on_advisory, STREAM)
-        self.create_subscription(ReferenceTrajectory, f"{prefix}/active", self.on_active, LATCHED)
+        subscribe(self, Advisory, value("advisory_topic"), self.on_advisory, STREAM)
+        subscribe(self, ReferenceTrajectory, f"{prefix}/active", self.on_active, LATCHED)
         for problem in PROBLEMS:
-            self.create_subscription(ReferenceTrajectory, f"{prefix}/{problem}",
-                                     lambda message, problem=problem: self.references_seen.add(problem), LATCHED)
+            subscribe(self, ReferenceTrajectory, f"{prefix}/{problem}",
+                      lambda message, data, problem=problem: self.on_reference(problem, message, data), LATCHED)
         self.timer = self.create_timer(self.dt_s / value("real_time_factor"), self.tick)
-        self.get_logger().info(f"simulator: {params.weight_lb:g} lb, failure {failure or 'none'}")
+        self.get_logger().info(f"simulator: {params.weight_lb:g} lb, failure {failure or 'none'}, "
+                               f"{'authenticated' if key else 'unauthenticated'}")
 
-    def on_advisory(self, message: Advisory) -> None:
+    def _genuine(self, topic: str, message, data: bytes) -> bool:
+        """Without a key every message; with one, those that verify and are new on their topic."""
+        if self.verifiers is None:
+            return True
+        verdict = self.verifiers[topic].check_and_accept(data, message)
+        if verdict != ACCEPTED:
+            self.forged += 1
+            self.get_logger().error(f"{topic} message ignored: {verdict} (sequence {message.sequence}); "
+                                    f"{self.forged} ignored so far")
+        return verdict == ACCEPTED
+
+    def on_reference(self, problem: str, message: ReferenceTrajectory, data: bytes) -> None:
+        if self._genuine(problem, message, data):
+            self.references_seen.add(problem)
+
+    def on_advisory(self, message: Advisory, data: bytes) -> None:
+        if not self._genuine("advisory", message, data):
+            return
         if message.status == Advisory.STATUS_OK and message.state_time_s == 0.0:
             self.released = True
         # the advice "if an engine fails now" is what the pilot acts on at the failure (on the ground roll)
         if message.status == Advisory.STATUS_OK:
             self.simulation.set_decision(conversion.ACTION_NAMES[message.action])
 
-    def on_active(self, message: ReferenceTrajectory) -> None:
+    def on_active(self, message: ReferenceTrajectory, data: bytes) -> None:
+        if not self._genuine("active", message, data):
+            return
         try:
             self.simulation.set_reference(conversion.reference_from_message(message))
         except ParameterError as error:  # nothing flyable in it: the delay's controls stay held, and it is said
@@ -126,11 +153,12 @@ class SimulatorNode(Node):
             return  # holding the brakes until the advisor has its plan and every listener is matched
         if not self.released and time.monotonic() < self.wait_until:
             # standing at brake release until the advisor answers a state: its subscription is live both ways
-            self.publisher.publish(conversion.state_message(self.simulation.state, self.get_clock().now().to_msg()))
+            self.publisher.publish(self.signer.sign(conversion.state_message(self.simulation.state,
+                                                                             self.get_clock().now().to_msg())))
             return
         self.released = True
         state = self.simulation.step(self.dt_s)
-        self.publisher.publish(conversion.state_message(state, self.get_clock().now().to_msg()))
+        self.publisher.publish(self.signer.sign(conversion.state_message(state, self.get_clock().now().to_msg())))
         if state.done and self.ticks_after_done is None:
             self.ticks_after_done = 0
             self.get_logger().info(f"takeoff over: {state.phase} at {state.state[DISTANCE]:.0f} ft, "

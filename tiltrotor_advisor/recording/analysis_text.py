@@ -77,5 +77,13 @@ def summary_text(result: dict) -> str:
                         f"{lat['decision_time_p99_ms']:.2f} ms" if lat["decision_time_p50_ms"] is not None else ""))
     lines.append("status: " + ", ".join(f"{k} {v}" for k, v in result["advisory_status"].items() if v)
                  + "; plan: " + ", ".join(f"{k} {v}" for k, v in result["plan_status"].items() if v))
+    auth = result.get("authentication")
+    if auth is not None:
+        lines.append(("authentication: every message authentic and in sequence; " if auth["all_authentic"] else
+                      "authentication: NOT every message authentic and in sequence; ")
+                     + ", ".join(f"{topic} {c['authentic']}/{c['messages']}"
+                                 + (f" ({c['replayed_or_out_of_sequence']} replayed or out of sequence)"
+                                    if c["replayed_or_out_of_sequence"] else "")
+                                 for topic, c in sorted(auth["topics"].items())))
     lines += [f"note: {note}" for note in result["notes"]]
     return "\n".join(lines)

@@ -161,6 +161,7 @@ def analyze(recording: RecordedRun, params: Parameters | None = None) -> dict:
         "advisory_latency": _latency(advisories, answered, notes),
         "advisory_status": _counts(codes.statuses, advisories["status"]),
         "plan_status": _counts(codes.plan_statuses, advisories["plan_status"]),
+        "authentication": recording.authentication,  # None: no key given to check the messages with
         "notes": notes,
     }
 

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.trajectory import Trajectory, TrajectoryError
+from ..security.authentication import ACCEPTED, MAC_BYTES, ZERO_MAC, SequenceCheck, verifies
 from ..takeoff.rules import ENGINES
 from .errors import BagError
 
@@ -119,6 +120,7 @@ class RecordedRun:
     codes: Codes
     references: list[RecordedReference] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    authentication: dict | None = None  # with a key: per topic, messages, authentic and new (read_bag)
 
     def references_on(self, name: str) -> list[RecordedReference]:
         return [r for r in self.references if REFERENCE_TOPICS[r.topic] == name]
@@ -166,8 +168,38 @@ def _unreadable(path: Path, error: Exception) -> BagError:
     return BagError(f"{path}: not a readable rosbag2 bag ({error})")
 
 
-def read_bag(path: str | Path) -> RecordedRun:
-    """Every state, advisory and reference trajectory of a rosbag2 bag (folder or .mcap file)."""
+class BagAuthentication:
+    """The recorded messages checked as a receiver checks them (security/authentication.py): each topic's
+    records as they were written (the recorder keeps the bytes), the mac their last 32 bytes, the sequence
+    above the last one accepted on the topic."""
+
+    def __init__(self, key: bytes):
+        self.key = key
+        self.topics: dict[str, dict] = {}
+        self._sequences: dict[str, SequenceCheck] = {}
+
+    def add(self, topic: str, raw: bytes, sequence: int) -> None:
+        counts = self.topics.setdefault(topic, {"messages": 0, "authentic": 0, "replayed_or_out_of_sequence": 0})
+        counts["messages"] += 1
+        if not (len(raw) > MAC_BYTES and verifies(self.key, bytes(raw[:-MAC_BYTES]) + ZERO_MAC,
+                                                  bytes(raw[-MAC_BYTES:]))):
+            return
+        counts["authentic"] += 1
+        check = self._sequences.setdefault(topic, SequenceCheck())
+        if check.check(sequence) == ACCEPTED:
+            check.accept(sequence)
+        else:
+            counts["replayed_or_out_of_sequence"] += 1
+
+    def summary(self) -> dict:
+        every = all(c["authentic"] == c["messages"] and not c["replayed_or_out_of_sequence"]
+                    for c in self.topics.values())
+        return {"topics": self.topics, "all_authentic": bool(self.topics) and every}
+
+
+def read_bag(path: str | Path, key: bytes | None = None) -> RecordedRun:
+    """Every state, advisory and reference trajectory of a rosbag2 bag (folder or .mcap file); with ``key``
+    also whether each of them authenticates (``RecordedRun.authentication``)."""
     from rosbags.highlevel import AnyReader, AnyReaderError
     from rosbags.rosbag2.errors import ReaderError
     path = Path(path)
@@ -185,8 +217,12 @@ def read_bag(path: str | Path) -> RecordedRun:
                 expected = MESSAGE_TYPES[REFERENCE_TOPICS.get(connection.topic, connection.topic)]
                 if connection.msgtype != expected:
                     raise BagError(f"{path}: {connection.topic} holds {connection.msgtype}, not {expected}")
+            checked = BagAuthentication(key) if key is not None else None
             for connection, _, raw in reader.messages(connections=connections):
-                messages[connection.topic].append(reader.deserialize(raw, connection.msgtype))
+                message = reader.deserialize(raw, connection.msgtype)
+                messages[connection.topic].append(message)
+                if checked is not None:
+                    checked.add(connection.topic, raw, int(getattr(message, "sequence", 0)))
             types = reader.typestore.types
     except (AnyReaderError, ReaderError, OSError) as error:
         raise _unreadable(path, error) from None
@@ -204,7 +240,7 @@ def read_bag(path: str | Path) -> RecordedRun:
     references = [_reference(topic, m, notes) for topic in REFERENCE_TOPICS for m in messages[topic]]
     return RecordedRun(path=path, topics=topics, states=_state_columns(messages[STATE_TOPIC], codes),
                        advisories=_advisory_columns(messages[ADVISORY_TOPIC]), codes=codes, references=references,
-                       notes=notes)
+                       notes=notes, authentication=checked.summary() if checked is not None else None)
 
 
 def _state_columns(states: list, codes: Codes) -> dict[str, np.ndarray]:

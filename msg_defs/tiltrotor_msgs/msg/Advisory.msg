@@ -27,7 +27,10 @@ uint8 PERFORMANCE_ABOVE_PLAN=3
 uint8 STATUS_OK=0
 uint8 STATUS_STALE=1            # no state for longer than the stale timeout (0.2 s)
 uint8 STATUS_INPUT_INVALID=2    # the last state was NaN, infinite or out of range: ignored
-uint8 STATUS_INITIALISING=3     # the plan is still being computed
+uint8 STATUS_INITIALISING=3     # the plan is still being computed (also while re-planning for new parameters)
+uint8 STATUS_INPUT_REJECTED=4   # the last state failed authentication or its sequence (input_issue): ignored
+uint8 STATUS_INACTIVE=5         # the advisor was deactivated (lifecycle): no advice until it is activated again
+uint8 STATUS_INPUT_SUSPECT=6    # the state is usable but its source is not certain (input_issue): advice given
 
 # plan status
 uint8 PLAN_NONE=0               # no plan yet
@@ -35,6 +38,7 @@ uint8 PLAN_PRECOMPUTED=1        # the start-up decision analysis (no failure yet
 uint8 PLAN_REPLANNING=2         # failure detected, re-plan from the actual state running
 uint8 PLAN_REPLANNED=3          # re-planned from the actual state, trajectory published
 uint8 PLAN_FALLBACK=4           # the re-plan failed or took too long: the precomputed plan is flown
+uint8 PLAN_RECONFIGURING=5      # parameters changed on the ground: the plan for them is being computed
 
 # where the wind assumed came from (wind_source)
 uint8 WIND_CONFIGURED=0         # the advisor's wind_kn parameter
@@ -99,3 +103,28 @@ float64 wind_assumed_kn
 uint8 wind_source
 float64 wind_estimated_kn       # median of the takeoff's states so far (NaN: none yet)
 float64 wind_estimate_uncertainty_kn  # its standard error from one-second blocks (NaN: under 2 s of samples)
+
+# what was wrong with the state answered (advisory/input_guard.py); INPUT_NONE with STATUS_OK
+uint8 INPUT_NONE=0
+uint8 INPUT_OUT_OF_RANGE=1      # a number NaN, infinite or outside its valid range
+uint8 INPUT_BAD_ENUM=2          # phase or engine_status not one of the message's constants
+uint8 INPUT_TIME_BACKWARDS=3    # time_s before that of the previous state
+uint8 INPUT_DUPLICATE=4         # the same time_s (and sequence) as the previous state
+uint8 INPUT_TIME_JUMP=5         # time_s more than the allowed step after the previous state
+uint8 INPUT_TOO_FREQUENT=6      # time_s closer to the previous state's than the shortest allowed step
+uint8 INPUT_BAD_MAC=7           # with a key: the mac does not verify (unsigned, other key, altered)
+uint8 INPUT_REPLAYED=8          # with a key: a sequence number already seen
+uint8 INPUT_OUT_OF_SEQUENCE=9   # with a key: a sequence number before the last one accepted
+uint8 INPUT_MULTIPLE_PUBLISHERS=10  # without a key: more than one publisher on the state topic (status SUSPECT)
+uint8 INPUT_UNDECODABLE=11      # bytes on the state topic that are no AircraftState (state_stamp zero): ignored
+
+uint8 input_issue
+uint64 state_sequence           # the sequence of the state answered
+uint64 states_rejected          # states ignored since the advisor started (every input_issue but SUSPECT)
+bool authenticated              # the advisor has a key: the state answered verified and this advisory is signed
+float64 weight_lb               # the gross weight the plan and the advice are computed for
+uint8 state_publishers          # publishers matched on the state topic
+
+# message authentication, as in AircraftState
+uint64 sequence
+uint8[32] mac

@@ -44,3 +44,8 @@ uint8 phase
 # the wind along the runway: airspeed_kn is through the air, the seven states' velocity over the ground
 float64 ground_speed_kn         # x' of eq. (7), along the runway
 float64 wind_kn                 # headwind at the aircraft (+ headwind, - tailwind) as the source knows it; NaN: unknown
+
+# message authentication (docs/security.md): sequence rises by one per message of this publisher; with a key,
+# mac = HMAC-SHA256(key, CDR bytes of this message with mac set to 32 zero bytes); without one, all zero
+uint64 sequence
+uint8[32] mac

@@ -22,3 +22,8 @@ float64 failure_speed_kn
 float64 start_time_s            # simulated time (since brake release) of time_from_start = 0: the end of the pilot delay
 
 TrajectoryPoint[] points
+
+# message authentication (docs/security.md): sequence rises by one per message of this publisher; with a key,
+# mac = HMAC-SHA256(key, CDR bytes of this message with mac set to 32 zero bytes); without one, all zero
+uint64 sequence
+uint8[32] mac
