@@ -172,6 +172,8 @@ def write_bag(path, scenario, drop=()):
                 if k == dip_k:
                     values["rotor_speed_rad_s"] = omega
             put("/tiltrotor/state", aircraft_state(store, values, failed, ns), ns)
+            if k in scenario.get("garbage_k", ()):  # a record that is no AircraftState (a hostile publisher)
+                writer.write(connections["/tiltrotor/state"], ns + 1, b"\x00\x01\x00\x00" + bytes(range(7)))
             detected = failure_k is not None and k >= scenario["detect_k"]
             latency = SPIKE_NS if k == 100 else LATENCY_NS[k % 10]
             past = k >= scenario.get("tdp_k", n)
@@ -390,3 +392,19 @@ def test_cli_bad_input_exits_2_naming_the_path(bags, tmp_path, make, fragment):
         # this half file (written by rosbags, one chunk) kept no finished chunk: said clearly, no traceback
         again = tiltrotor("analyze", str(path))
         assert again.returncode == 2 and "no /tiltrotor/state topic" in again.stderr
+
+
+def test_records_that_are_no_message_are_skipped_and_said_and_a_key_finds_no_signed_message(tmp_path):
+    """Issue 16: a bag with undecodable state records still reads (they are skipped, with a note); with a key,
+    the unsigned records of this fixture are counted and none authenticates."""
+    path = write_bag(tmp_path / "garbage_run", dict(CTO, state=cto_state, reference=cto_reference, states=60,
+                                                    failure_k=None, garbage_k=(10, 20, 30)))
+    recording = read_bag(path)
+    assert recording.states["time_s"].size == 60 and recording.authentication is None
+    assert any("/tiltrotor/state: 3 records" in note and "skipped" in note for note in recording.notes)
+    keyed = read_bag(path, key=bytes(32))
+    state = keyed.authentication["topics"]["/tiltrotor/state"]
+    assert state == {"messages": 63, "authentic": 0, "replayed_or_out_of_sequence": 0}
+    assert not keyed.authentication["all_authentic"]
+    result = analyze(keyed)
+    assert result["authentication"] == keyed.authentication

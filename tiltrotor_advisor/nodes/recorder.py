@@ -142,15 +142,20 @@ class Recorder(Node):
             self.bag.write(topic, cdr, self.get_clock().now().nanoseconds, info["source_timestamp"])
             self.written += 1
             if verifier is not None:
-                self.verify(topic, verifier, cdr, deserialize_message(cdr, message_type))
+                self.verify(topic, verifier, cdr, message_type)
 
         self.create_subscription(message_type, topic, write, qos, raw=True)
         self.get_logger().info(f"recording {topic} ({type_name}, {qos.reliability.name.lower()}, "
                                f"{qos.durability.name.lower()})")
 
 
-    def verify(self, topic, verifier, cdr, message):
+    def verify(self, topic, verifier, cdr, message_type):
         counts = self.verified.setdefault(topic, [0, 0])
+        try:
+            message = deserialize_message(cdr, message_type)
+        except Exception:  # bytes that are no such message (a hostile publisher): recorded, counted, not decoded
+            counts[1] += 1
+            return
         verdict = verifier.check_and_accept(cdr, message)
         counts[verdict != ACCEPTED] += 1
         if verdict != ACCEPTED and counts[1] == 1:

@@ -218,11 +218,20 @@ def read_bag(path: str | Path, key: bytes | None = None) -> RecordedRun:
                 if connection.msgtype != expected:
                     raise BagError(f"{path}: {connection.topic} holds {connection.msgtype}, not {expected}")
             checked = BagAuthentication(key) if key is not None else None
+            undecodable: dict[str, int] = {}
             for connection, _, raw in reader.messages(connections=connections):
-                message = reader.deserialize(raw, connection.msgtype)
+                try:
+                    message = reader.deserialize(raw, connection.msgtype)
+                except Exception:  # a record that is no such message (a hostile publisher): skipped, said so
+                    undecodable[connection.topic] = undecodable.get(connection.topic, 0) + 1
+                    if checked is not None:
+                        checked.add(connection.topic, b"", 0)
+                    continue
                 messages[connection.topic].append(message)
                 if checked is not None:
                     checked.add(connection.topic, raw, int(getattr(message, "sequence", 0)))
+            notes += [f"{topic}: {count} records that are no {MESSAGE_TYPES[REFERENCE_TOPICS.get(topic, topic)]} "
+                      "skipped" for topic, count in sorted(undecodable.items())]
             types = reader.typestore.types
     except (AnyReaderError, ReaderError, OSError) as error:
         raise _unreadable(path, error) from None
