@@ -8,11 +8,12 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={package_name: ["data/xv15/*.csv", "data/xv15/README.md"]},
+    package_data={package_name: ["data/xv15/*.csv", "data/xv15/README.md", "data/xv15/validation/*.csv",
+                                 "data/xv15/validation/README.md"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/data/xv15", glob("tiltrotor_advisor/data/xv15/*")),
+        ("share/" + package_name + "/data/xv15", glob("tiltrotor_advisor/data/xv15/*.*")),
         ("share/" + package_name + "/config", glob("config/*.yaml")),  # --ros-args --params-file
     ],
     install_requires=["setuptools", "numpy", "scipy", "casadi>=3.6", "pyyaml", "matplotlib", "mcap>=1.6",

@@ -12,11 +12,11 @@ import sys
 
 from ..model.parameters import ParameterError
 from . import (analyze, campaign, charts, demo, fit_figures, keygen, params, power_curve, recover_bag, solve, study,
-               tdp, trim)
+               tdp, trim, validate)
 from .common import EXIT_BAD_INPUT, BadInput
 
 COMMANDS = (params, trim, power_curve, solve, study, tdp, charts, fit_figures, demo, campaign, recover_bag, analyze,
-            keygen)
+            keygen, validate)
 
 
 def build_parser() -> argparse.ArgumentParser:
