@@ -69,6 +69,17 @@ def test_the_validated_figures_of_this_model(result):
     assert _row(result, "gtrs_loads", "wing lift", "100 kt")["model"] == pytest.approx(2906.7, abs=10.0)
     assert _row(result, "gtrs_loads", "wing drag", "40 kt")["model"] == pytest.approx(294.9, abs=3.0)
     assert result["comparisons"]["gtrs_trim"]["within"] == 2 and result["comparisons"]["gtrs_loads"]["within"] == 4
+    # the isolated rotor in hover: about 9 % more power than the TM-86833 test fit at C_T/sigma 0.10 (0.00865)
+    hover = _row(result, "hover_rotor", "C_P/sigma", "C_T/sigma 0.10")
+    assert hover["data"] == 0.00865 and hover["model"] == pytest.approx(0.00955, abs=0.00002)
+    assert result["comparisons"]["hover_rotor"]["count"] == 17
+    # level flight over hover power, nacelle 90: the data's bucket near 45 KCAS matches, above it the model's
+    # power rises far less (94.3 KCAS: 1,892 / 1,855 hp in flight)
+    low = _row(result, "flight_power", "power / hover power, nacelle 90", "44.7 kcas")
+    assert low["data"] == pytest.approx(1048 / 1855) and low["within"]
+    fast = _row(result, "flight_power", "power / hover power, nacelle 90", "94.3 kcas")
+    assert fast["data"] == pytest.approx(1892 / 1855) and fast["model"] == pytest.approx(0.55, abs=0.01)
+    assert result["comparisons"]["flight_power"]["count"] == 23
     assert any("flap 40" in note for note in result["notes"])  # said plainly
     for entry in result["comparisons"].values():
         assert all(math.isfinite(r["model"]) and math.isfinite(r["data"]) for r in entry["rows"])
@@ -85,6 +96,7 @@ def test_the_command_prints_json_and_writes_its_files(tmp_path):
     assert done.returncode == 0, done.stderr
     printed = json.loads(done.stdout)
     assert printed["comparisons"]["gtrs_trim"]["count"] == 15 and printed["comparisons"]["gtrs_loads"]["count"] == 12
+    assert [r["x"] for r in printed["comparisons"]["hover_rotor"]["rows"]][:2] == [0.01, 0.02]
     assert (tmp_path / "validation.md").read_text().startswith("# The model against independent XV-15 data")
     assert (tmp_path / "figures" / "validation.png").stat().st_size > 10_000
     assert json.loads((tmp_path / "validation.json").read_text())["comparisons"] == printed["comparisons"]

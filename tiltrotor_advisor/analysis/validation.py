@@ -13,6 +13,10 @@ their difference and the data's uncertainty; ``within`` says whether the differe
 * ``gtrs_loads``: the same trims against the CR-166537 printouts at 40-100 kt: wing lift and drag and the
   airframe drag (fuselage + wing + tail here; GTRS also counts the pylons and engine thrust), printed
   precision only, so the "uncertainty" is that precision and the differences are judged against 10 %.
+* ``hover_rotor``: the isolated rotor's hover power coefficient against the TM-86833 full-scale test
+  (``compare_hover_rotor``), judged against the test fit's stated +-0.0001 in C_P/sigma.
+* ``flight_power``: level-flight power over hover power against the TM-84222 flight points, nacelle 90, 60,
+  30 and 0 with flap 20 (``compare_flight_power``), judged against digitisation plus the data's scatter.
 """
 
 from __future__ import annotations
@@ -33,6 +37,7 @@ TRIM_SPEEDS_KT = (20.0, 40.0, 60.0, 80.0, 100.0)
 PITCH_TARGET_DEG = 1.0
 THRUST_TARGET = 0.03  # of the data's thrust
 LOAD_TARGET = 0.10
+DATA_NAMES = {"gtrs_trim": "GTRS", "gtrs_loads": "GTRS", "hover_rotor": "TM-86833", "flight_power": "TM-84222"}
 FLAP_NOTE = ("GTRS trims at flap 40 / flaperon 25; this model has the GTRS wing tables of flap 20 / 12.5 only "
              "(docs/model.md), so its wing is the flap-20 wing")
 
@@ -47,6 +52,8 @@ class Row:
     data: float
     uncertainty: float  # the data's, in the same unit (printed precision where that is all there is)
     tolerance: float  # what the difference is judged against (the issue's target, or the uncertainty)
+    x: float = math.nan  # the condition as a number, for the figure (airspeed, thrust coefficient)
+    x_label: str = "airspeed (kt)"
 
     @property
     def difference(self) -> float:
@@ -58,6 +65,12 @@ class Row:
 
     def as_dict(self) -> dict:
         return {**asdict(self), "difference": self.difference, "within": self.within}
+
+
+def number(value: float, signed: bool = False) -> str:
+    """Two decimals, or five for the small coefficients."""
+    digits = 5 if 0.0 < abs(value) < 0.1 else 2
+    return f"{value:+.{digits}f}" if signed else f"{value:.{digits}f}"
 
 
 def read_csv(name: str) -> list[dict]:
@@ -93,11 +106,11 @@ def compare_gtrs_trim(trims: dict) -> list[Row]:
         at = f"{speed:g} kt"
         thrust = float(entry["thrust_per_rotor_lb"])
         rows += [Row("gtrs_trim", "pitch attitude", at, "deg", result.pitch_deg, float(entry["pitch_attitude_deg"]),
-                     0.005, PITCH_TARGET_DEG),
+                     0.005, PITCH_TARGET_DEG, speed),
                  Row("gtrs_trim", "thrust per rotor", at, "lb", result.thrust_lb, thrust, 0.005,
-                     THRUST_TARGET * thrust),
+                     THRUST_TARGET * thrust, speed),
                  Row("gtrs_trim", "longitudinal stick from neutral", at, "in", result.stick_in,
-                     float(entry["long_stick_in"]) - GTRS_STICK_NEUTRAL_IN, 0.005, 0.005)]
+                     float(entry["long_stick_in"]) - GTRS_STICK_NEUTRAL_IN, 0.005, 0.005, speed)]
     return rows
 
 
@@ -115,7 +128,69 @@ def compare_gtrs_loads(trims: dict) -> list[Row]:
         for quantity, model, data in (("wing lift", surfaces["wing"]["lift"], float(entry["wing_lift_lbf"])),
                                       ("wing drag", surfaces["wing"]["drag"], float(entry["wing_drag_lbf"])),
                                       ("airframe drag", airframe_drag, float(entry["airframe_drag_lbf"]))):
-            rows.append(Row("gtrs_loads", quantity, at, "lb", model, data, 0.05, LOAD_TARGET * abs(data)))
+            rows.append(Row("gtrs_loads", quantity, at, "lb", model, data, 0.05, LOAD_TARGET * abs(data), speed))
+    return rows
+
+
+def compare_hover_rotor(params: Parameters | None = None) -> list[Row]:
+    """The rotor's power coefficient in hover (eq. 20, out of ground effect, no download: the isolated rotor)
+    against the TM-86833 full-scale rotor test's curve fit, C_P/sigma at C_T/sigma 0.01-0.17 (the fit's
+    C_T/sigma = 0 point is an artefact, the README says; 0.17 is this model's C_T limit).  Tip speed: the
+    test's tip Mach 0.69 is about this model's 771 ft/s."""
+    from ..model.rotor import rotor_state, thrust_for_coefficient
+    params = (params or Parameters()).validate()
+    omega, sigma = params.rotor_speed_rad_s, params.solidity
+    rows = []
+    for entry in read_csv("tm86833_fig14c_rotor_hover_cp_vs_ct.csv"):
+        ct = float(entry["ct_over_sigma"])
+        if not 0.01 <= ct <= params.ct_max_over_sigma + 1e-9:
+            continue
+        thrust = thrust_for_coefficient(ct * sigma, omega, params)
+        state = rotor_state(0.0, 0.0, 0.0, thrust, 0.0, math.pi / 2, omega, params)
+        uncertainty = float(entry["cp_over_sigma_uncertainty"])
+        rows.append(Row("hover_rotor", "C_P/sigma", f"C_T/sigma {ct:.2f}", "-", float(state.power_coefficient) / sigma,
+                        float(entry["cp_over_sigma"]), uncertainty, uncertainty, ct, "C_T/sigma"))
+    return rows
+
+
+FLIGHT_WEIGHT_LB = 13000.0  # TM-84222 prints no weight: this one is assumed, and the ratio to hover power
+# cancels most of it
+
+
+def _power_hp(speed_kt: float, nacelle_deg: float, params: Parameters) -> float:
+    from ..model.trim import TrimError, trim
+    try:
+        return trim(speed_kt, 0.0, nacelle_deg, 0.0, params).power_required_hp
+    except TrimError:
+        return math.nan
+
+
+def compare_flight_power(params: Parameters | None = None) -> list[Row]:
+    """Level-flight rotor power against the TM-84222 flight points (flap 20, nacelle 90, 60, 30, 0) as a ratio
+    to the nacelle-90 hover power of each (weight, altitude and rpm are unknown: the model at 13,000 lb, sea
+    level, its own rpm; the airspeed in KCAS as the model's airspeed).  Tolerance: the digitisation (+-15 hp
+    on each power) and the flight data's scatter (the two nacelle-90 points at 64.9 KCAS differ by 104 hp,
+    +-0.028 in the ratio), added.  The airplane-mode points with flaps up are left out: this model has the
+    flap-20 wing only."""
+    params = (params or Parameters()).with_values(weight_lb=FLIGHT_WEIGHT_LB)
+    points = [e for e in read_csv("tm84222_fig20_level_flight_rotor_power.csv") if float(e["flap_deg"]) == 20.0]
+    hover_data = next(float(e["rotor_shaft_hp_both_rotors"]) for e in points
+                      if float(e["nacelle_angle_deg"]) == 90.0 and float(e["airspeed_kcas"]) == 0.0)
+    repeated = [float(e["rotor_shaft_hp_both_rotors"]) for e in points
+                if float(e["nacelle_angle_deg"]) == 90.0 and float(e["airspeed_kcas"]) == 64.9]
+    scatter = (max(repeated) - min(repeated)) / hover_data / 2.0
+    hover_model = _power_hp(0.0, 90.0, params)
+    rows = []
+    for entry in points:
+        nacelle, speed = float(entry["nacelle_angle_deg"]), float(entry["airspeed_kcas"])
+        if speed == 0.0:
+            continue
+        power, uncertainty = float(entry["rotor_shaft_hp_both_rotors"]), float(entry["power_uncertainty_hp"])
+        ratio = power / hover_data
+        digitised = ratio * math.hypot(uncertainty / power, uncertainty / hover_data)
+        rows.append(Row("flight_power", f"power / hover power, nacelle {nacelle:g}", f"{speed:g} kcas", "-",
+                        _power_hp(speed, nacelle, params) / hover_model, ratio, digitised, digitised + scatter,
+                        speed, "airspeed (KCAS)"))
     return rows
 
 
@@ -123,7 +198,8 @@ def validate(params: Parameters | None = None) -> dict:
     """Every comparison implemented so far, JSON-ready: rows, notes and a summary per comparison."""
     conditions = gtrs_conditions(params)
     trims = model_trims(conditions)
-    rows = compare_gtrs_trim(trims) + compare_gtrs_loads(trims)
+    rows = compare_gtrs_trim(trims) + compare_gtrs_loads(trims) + compare_hover_rotor(params) + \
+        compare_flight_power(params)
     comparisons = {}
     for row in rows:
         entry = comparisons.setdefault(row.comparison, {"rows": [], "within": 0, "count": 0})
@@ -134,9 +210,9 @@ def validate(params: Parameters | None = None) -> dict:
                            "rotor_speed_rad_s": GTRS_ROTOR_SPEED_RAD_S, "nacelle_deg": 90.0,
                            "flight_path_angle_deg": 0.0},
             "comparisons": comparisons, "notes": [FLAP_NOTE,
-                                                  "not yet compared (issue 17 continues): TM-84222 power against "
-                                                  "airspeed, Yan 2023 trim, TM-86833 hover power, TM X-62407 hover "
-                                                  "weight"]}
+                                                  "not yet compared (issue 17 continues): Yan 2023 trim, TM X-62407 "
+                                                  "hover weight; TM-84222 airplane mode with flaps up (flap-20 wing "
+                                                  "only here)"]}
 
 
 def report_markdown(result: dict) -> str:
@@ -152,9 +228,9 @@ def report_markdown(result: dict) -> str:
                   "| quantity | condition | model | data | difference | data uncertainty | tolerance | within |",
                   "| --- | --- | --- | --- | --- | --- | --- | --- |"]
         for row in entry["rows"]:
-            lines.append(f"| {row['quantity']} | {row['condition']} | {row['model']:.2f} {row['unit']} | "
-                         f"{row['data']:.2f} | {row['difference']:+.2f} | {row['uncertainty']:g} | "
-                         f"{row['tolerance']:.2f} | {'yes' if row['within'] else 'no'} |")
+            lines.append(f"| {row['quantity']} | {row['condition']} | {number(row['model'])} {row['unit']} | "
+                         f"{number(row['data'])} | {number(row['difference'], True)} | {row['uncertainty']:g} | "
+                         f"{number(row['tolerance'])} | {'yes' if row['within'] else 'no'} |")
         lines.append("")
     lines.append("![model over the GTRS points](figures/validation.png)")
     return "\n".join(lines) + "\n"
@@ -168,12 +244,12 @@ def figure(result: dict, path: Path) -> Path:
     fig, axes = plt.subplots(2, math.ceil(len(quantities) / 2), figsize=(4 * math.ceil(len(quantities) / 2), 6.5))
     for axis, (name, quantity) in zip(axes.ravel(), quantities):
         rows = [r for r in result["comparisons"][name]["rows"] if r["quantity"] == quantity]
-        speeds = [float(r["condition"].split()[0]) for r in rows]
-        axis.plot(speeds, [r["model"] for r in rows], "-", label="model")
-        axis.errorbar(speeds, [r["data"] for r in rows], yerr=[r["tolerance"] for r in rows], fmt="o",
-                      label="GTRS (bar: tolerance)")
+        xs = [r["x"] for r in rows]
+        axis.plot(xs, [r["model"] for r in rows], "-", label="model")
+        axis.errorbar(xs, [r["data"] for r in rows], yerr=[r["tolerance"] for r in rows], fmt="o",
+                      label=f"{DATA_NAMES[name]} (bar: tolerance)")
         axis.set_title(quantity, fontsize=9)
-        axis.set_xlabel("airspeed (kt)")
+        axis.set_xlabel(rows[0]["x_label"])
         axis.set_ylabel(rows[0]["unit"])
         axis.legend(fontsize=7)
     for axis in axes.ravel()[len(quantities):]:

@@ -21,13 +21,14 @@ def add_arguments(parser) -> None:
 
 
 def _summary(result: dict) -> str:
+    from ..analysis.validation import number
     lines = []
     for name, entry in result["comparisons"].items():
         lines.append(f"{name}: {entry['within']} of {entry['count']} within their tolerance")
         for row in entry["rows"]:
-            lines.append(f"  {row['quantity']:<32} {row['condition']:>7}: model {row['model']:10.2f}, data "
-                         f"{row['data']:10.2f}, difference {row['difference']:+9.2f} {row['unit']} "
-                         f"({'within' if row['within'] else 'outside'} {row['tolerance']:.2f})")
+            lines.append(f"  {row['quantity']:<32} {row['condition']:>14}: model {number(row['model']):>9}, data "
+                         f"{number(row['data']):>9}, difference {number(row['difference'], True):>9} {row['unit']} "
+                         f"({'within' if row['within'] else 'outside'} {number(row['tolerance'])})")
     return "\n".join(lines + [f"note: {note}" for note in result["notes"]])
 
 
