@@ -80,6 +80,10 @@ def test_the_validated_figures_of_this_model(result):
     fast = _row(result, "flight_power", "power / hover power, nacelle 90", "94.3 kcas")
     assert fast["data"] == pytest.approx(1892 / 1855) and fast["model"] == pytest.approx(0.55, abs=0.01)
     assert result["comparisons"]["flight_power"]["count"] == 23
+    # trim pitch against Yan 2023's flight markers: less nose-down here also at nacelle 60, where both are flap 20
+    n60 = _row(result, "flight_trim", "pitch attitude, nacelle 60 (flap 20)", "101.1 kt")
+    assert n60["data"] == 3.0 and n60["model"] == pytest.approx(6.95, abs=0.05) and not n60["within"]
+    assert result["comparisons"]["flight_trim"]["count"] == 14
     assert any("flap 40" in note for note in result["notes"])  # said plainly
     for entry in result["comparisons"].values():
         assert all(math.isfinite(r["model"]) and math.isfinite(r["data"]) for r in entry["rows"])

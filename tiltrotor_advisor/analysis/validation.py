@@ -16,7 +16,9 @@ their difference and the data's uncertainty; ``within`` says whether the differe
 * ``hover_rotor``: the isolated rotor's hover power coefficient against the TM-86833 full-scale test
   (``compare_hover_rotor``), judged against the test fit's stated +-0.0001 in C_P/sigma.
 * ``flight_power``: level-flight power over hover power against the TM-84222 flight points, nacelle 90, 60,
-  30 and 0 with flap 20 (``compare_flight_power``), judged against digitisation plus the data's scatter.
+  30 and 0 with flap 20 (``compare_flight_power``), judged against digitisation plus the data's scatter;
+* ``flight_trim``: trim pitch against Yan et al. 2023's flight-test markers at nacelle 90, 60 and 30
+  (``compare_flight_trim``), judged against their stated +-1.5 deg.
 """
 
 from __future__ import annotations
@@ -37,7 +39,8 @@ TRIM_SPEEDS_KT = (20.0, 40.0, 60.0, 80.0, 100.0)
 PITCH_TARGET_DEG = 1.0
 THRUST_TARGET = 0.03  # of the data's thrust
 LOAD_TARGET = 0.10
-DATA_NAMES = {"gtrs_trim": "GTRS", "gtrs_loads": "GTRS", "hover_rotor": "TM-86833", "flight_power": "TM-84222"}
+DATA_NAMES = {"gtrs_trim": "GTRS", "gtrs_loads": "GTRS", "hover_rotor": "TM-86833", "flight_power": "TM-84222",
+              "flight_trim": "Yan 2023"}
 FLAP_NOTE = ("GTRS trims at flap 40 / flaperon 25; this model has the GTRS wing tables of flap 20 / 12.5 only "
              "(docs/model.md), so its wing is the flap-20 wing")
 
@@ -194,12 +197,34 @@ def compare_flight_power(params: Parameters | None = None) -> list[Row]:
     return rows
 
 
+def compare_flight_trim(params: Parameters | None = None) -> list[Row]:
+    """Trim pitch attitude against the flight-test markers of Yan et al. 2023 Fig. 8 (nacelle 90 at flap 40,
+    60 and 30 at flap 20; +-1.5 deg stated); weight and altitude unknown, the model at 13,000 lb sea level.
+    The airplane-mode points (flaps up) are left out: this model has the flap-20 wing only."""
+    from ..model.trim import TrimError, trim
+    params = (params or Parameters()).with_values(weight_lb=FLIGHT_WEIGHT_LB)
+    rows = []
+    for entry in read_csv("yan2023_fig8_trim_flight_test.csv"):
+        nacelle, speed = float(entry["nacelle_angle_deg"]), float(entry["airspeed_kt_converted"])
+        if nacelle == 0.0:
+            continue
+        try:
+            pitch = trim(speed, 0.0, nacelle, 0.0, params).pitch_deg
+        except TrimError:
+            pitch = math.nan
+        uncertainty = float(entry["pitch_uncertainty_deg"])
+        rows.append(Row("flight_trim", f"pitch attitude, nacelle {nacelle:g} (flap {float(entry['flap_deg']):g})",
+                        f"{speed:g} kt", "deg", pitch, float(entry["pitch_attitude_deg"]), uncertainty, uncertainty,
+                        speed))
+    return rows
+
+
 def validate(params: Parameters | None = None) -> dict:
     """Every comparison implemented so far, JSON-ready: rows, notes and a summary per comparison."""
     conditions = gtrs_conditions(params)
     trims = model_trims(conditions)
     rows = compare_gtrs_trim(trims) + compare_gtrs_loads(trims) + compare_hover_rotor(params) + \
-        compare_flight_power(params)
+        compare_flight_power(params) + compare_flight_trim(params)
     comparisons = {}
     for row in rows:
         entry = comparisons.setdefault(row.comparison, {"rows": [], "within": 0, "count": 0})
@@ -210,9 +235,10 @@ def validate(params: Parameters | None = None) -> dict:
                            "rotor_speed_rad_s": GTRS_ROTOR_SPEED_RAD_S, "nacelle_deg": 90.0,
                            "flight_path_angle_deg": 0.0},
             "comparisons": comparisons, "notes": [FLAP_NOTE,
-                                                  "not yet compared (issue 17 continues): Yan 2023 trim, TM X-62407 "
-                                                  "hover weight; TM-84222 airplane mode with flaps up (flap-20 wing "
-                                                  "only here)"]}
+                                                  "not yet compared (issue 17 continues): TM X-62407 hover weight "
+                                                  "(needs an out-of-ground-effect hover), Yan 2023 stick, collective "
+                                                  "and power; airplane mode with flaps up (TM-84222, Yan 2023: "
+                                                  "flap-20 wing only here)"]}
 
 
 def report_markdown(result: dict) -> str:
