@@ -84,9 +84,17 @@ def test_the_validated_figures_of_this_model(result):
     n60 = _row(result, "flight_trim", "pitch attitude, nacelle 60 (flap 20)", "101.1 kt")
     assert n60["data"] == 3.0 and n60["model"] == pytest.approx(6.95, abs=0.05) and not n60["within"]
     assert result["comparisons"]["flight_trim"]["count"] == 14
+    # the heaviest OGE hover at take-off power (TM X-62407 fig. 5.1.1): this model hovers heavier, at sea level
+    # its C_T/sigma limit comes first
+    at_6183 = _row(result, "hover_weight", "OGE hover weight at take-off power", "6183 ft")
+    assert at_6183["data"] == 13554.0 and at_6183["model"] == pytest.approx(14357.8, abs=5.0)
+    assert math.isnan(_row(result, "hover_weight", "OGE hover weight at take-off power", "229 ft")["model"])
     assert any("flap 40" in note for note in result["notes"])  # said plainly
-    for entry in result["comparisons"].values():
-        assert all(math.isfinite(r["model"]) and math.isfinite(r["data"]) for r in entry["rows"])
+    for name, entry in result["comparisons"].items():
+        assert all(math.isfinite(r["data"]) for r in entry["rows"])
+        missing = [r["condition"] for r in entry["rows"] if not math.isfinite(r["model"])]
+        assert missing == (["229 ft"] if name == "hover_weight" else []), (name, missing)
+        assert not any(r["within"] for r in entry["rows"] if not math.isfinite(r["model"]))
 
 
 def test_docs_validation_is_what_the_command_writes(result):

@@ -18,7 +18,9 @@ their difference and the data's uncertainty; ``within`` says whether the differe
 * ``flight_power``: level-flight power over hover power against the TM-84222 flight points, nacelle 90, 60,
   30 and 0 with flap 20 (``compare_flight_power``), judged against digitisation plus the data's scatter;
 * ``flight_trim``: trim pitch against Yan et al. 2023's flight-test markers at nacelle 90, 60 and 30
-  (``compare_flight_trim``), judged against their stated +-1.5 deg.
+  (``compare_flight_trim``), judged against their stated +-1.5 deg;
+* ``hover_weight``: the heaviest OGE hover at take-off power against TM X-62407's standard-day chart
+  (``compare_hover_weight``), judged against its stated +-60 lb.
 """
 
 from __future__ import annotations
@@ -40,7 +42,7 @@ PITCH_TARGET_DEG = 1.0
 THRUST_TARGET = 0.03  # of the data's thrust
 LOAD_TARGET = 0.10
 DATA_NAMES = {"gtrs_trim": "GTRS", "gtrs_loads": "GTRS", "hover_rotor": "TM-86833", "flight_power": "TM-84222",
-              "flight_trim": "Yan 2023"}
+              "flight_trim": "Yan 2023", "hover_weight": "TM X-62407"}
 FLAP_NOTE = ("GTRS trims at flap 40 / flaperon 25; this model has the GTRS wing tables of flap 20 / 12.5 only "
              "(docs/model.md), so its wing is the flap-20 wing")
 
@@ -219,12 +221,59 @@ def compare_flight_trim(params: Parameters | None = None) -> list[Row]:
     return rows
 
 
+TMX_ROTOR_SPEED_RAD_S = 565.0 * 2.0 * math.pi / 60.0  # the chart's 740 ft/s tip speed
+
+
+def _interpolated(x: float, points: list[tuple[float, float]]) -> float:
+    import numpy as np
+    xs, ys = zip(*sorted(points))
+    return float(np.interp(x, xs, ys))
+
+
+def compare_hover_weight(params: Parameters | None = None) -> list[Row]:
+    """The heaviest out-of-ground-effect hover (this model's ground-effect factor is 1) at take-off power
+    against TM X-62407 fig. 5.1.1 (standard day, +-60 lb stated): the weight at which the model's rotor power
+    in hover (its power required times eta_p) is the chart's rotor shaft power available of both engines (fig.
+    6.2.2, interpolated in altitude), at the chart's 565 rpm and the day's density.  The chart assumed 7 %
+    download; this model's own download stands.  Rows whose weight is outside this model's 10,000-16,000 lb
+    are left out; NaN where this model's thrust-coefficient limit (C_T/sigma 0.17) stops the hover before the
+    power does."""
+    from scipy.optimize import brentq
+    from ..model.atmosphere import density_ratio
+    from ..model.trim import trim
+    params = (params or Parameters()).with_values(rotor_speed_rad_s=TMX_ROTOR_SPEED_RAD_S)
+    low, high = Parameters.info("weight_lb")["range"]
+    available = [(float(e["pressure_altitude_ft"]), float(e["rotor_shaft_hp_available_per_engine"]))
+                 for e in read_csv("tmx62407_power_available_per_engine.csv") if e["ambient"] == "standard_day"]
+    rows = []
+    for entry in read_csv("tmx62407_oge_hover_gross_weight.csv"):
+        weight, altitude = float(entry["oge_hover_gross_weight_lb"]), float(entry["pressure_altitude_ft"])
+        if entry["ambient"] != "standard_day" or not low <= weight <= high:
+            continue
+        at = params.with_values(air_density=params.air_density * density_ratio(altitude))
+        rotor_power_hp = 2.0 * _interpolated(altitude, available)
+
+        def excess(trial_lb):
+            """Rotor power needed minus available; a weight past the thrust-coefficient limit (32) cannot hover
+            at this rpm, as if it needed unbounded power."""
+            hover = trim(0.0, 0.0, 90.0, 0.0, at.with_values(weight_lb=trial_lb), raise_on_failure=False)
+            if hover.status != "trimmed":
+                return 1e6
+            return hover.power_required_hp * at.eta_p - rotor_power_hp
+
+        model = brentq(excess, low, high, xtol=1.0) if excess(low) < 0.0 < excess(high) else math.nan
+        uncertainty = float(entry["weight_uncertainty_lb"])
+        rows.append(Row("hover_weight", "OGE hover weight at take-off power", f"{altitude:g} ft", "lb", model, weight,
+                        uncertainty, uncertainty, altitude, "pressure altitude (ft)"))
+    return rows
+
+
 def validate(params: Parameters | None = None) -> dict:
     """Every comparison implemented so far, JSON-ready: rows, notes and a summary per comparison."""
     conditions = gtrs_conditions(params)
     trims = model_trims(conditions)
     rows = compare_gtrs_trim(trims) + compare_gtrs_loads(trims) + compare_hover_rotor(params) + \
-        compare_flight_power(params) + compare_flight_trim(params)
+        compare_flight_power(params) + compare_flight_trim(params) + compare_hover_weight(params)
     comparisons = {}
     for row in rows:
         entry = comparisons.setdefault(row.comparison, {"rows": [], "within": 0, "count": 0})
@@ -235,9 +284,8 @@ def validate(params: Parameters | None = None) -> dict:
                            "rotor_speed_rad_s": GTRS_ROTOR_SPEED_RAD_S, "nacelle_deg": 90.0,
                            "flight_path_angle_deg": 0.0},
             "comparisons": comparisons, "notes": [FLAP_NOTE,
-                                                  "not yet compared (issue 17 continues): TM X-62407 hover weight "
-                                                  "(needs an out-of-ground-effect hover), Yan 2023 stick, collective "
-                                                  "and power; airplane mode with flaps up (TM-84222, Yan 2023: "
+                                                  "not yet compared (issue 17 continues): Yan 2023 stick, collective "
+                                                  "and power; the 95 F hover weights; airplane mode with flaps up (TM-84222, Yan 2023: "
                                                   "flap-20 wing only here)"]}
 
 
