@@ -62,7 +62,7 @@ def _run_advisor(environment, logs: Path, index: int, states: list, failure_heig
     from tiltrotor_advisor.nodes.qos import LATCHED, STREAM
     from tiltrotor_advisor.nodes.conversion import state_message
     from tiltrotor_advisor.nodes.harness import Collector, start_node, stop_process
-    from tiltrotor_advisor.nodes.authentication import authentic
+    from tiltrotor_advisor.security.authentication import authentic
     from tiltrotor_advisor.security.keys import load_key
     log = logs / f"advisor_{index}{'_keyed' if key_file else ''}.log"
     # the failure comes after the nominal states in state time: a step the input guard allows here

@@ -28,12 +28,12 @@ import math
 from collections import Counter
 from dataclasses import dataclass
 
-from ..security.authentication import ACCEPTED, OUT_OF_SEQUENCE, REPLAYED
+from ..security.authentication import ACCEPTED, BAD_MAC, OUT_OF_SEQUENCE, REPLAYED
 from .advice import invalid_fields
 
 NONE, OUT_OF_RANGE, BAD_ENUM, TIME_BACKWARDS, DUPLICATE, TIME_JUMP, TOO_FREQUENT = (
     "none", "out_of_range", "bad_enum", "time_backwards", "duplicate", "time_jump", "too_frequent")
-BAD_MAC, MULTIPLE_PUBLISHERS, UNDECODABLE = "bad_mac", "multiple_publishers", "undecodable"
+MULTIPLE_PUBLISHERS, UNDECODABLE = "multiple_publishers", "undecodable"
 INPUT_ISSUES = (NONE, OUT_OF_RANGE, BAD_ENUM, TIME_BACKWARDS, DUPLICATE, TIME_JUMP, TOO_FREQUENT, BAD_MAC, REPLAYED,
                 OUT_OF_SEQUENCE, MULTIPLE_PUBLISHERS, UNDECODABLE)  # Advisory.INPUT_* in this order
 AUTHENTICATION_ISSUES = (BAD_MAC, REPLAYED, OUT_OF_SEQUENCE)  # status INPUT_REJECTED; the others INPUT_INVALID

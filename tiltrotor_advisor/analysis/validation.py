@@ -162,12 +162,19 @@ FLIGHT_WEIGHT_LB = 13000.0  # TM-84222 prints no weight: this one is assumed, an
 # cancels most of it
 
 
-def _power_hp(speed_kt: float, nacelle_deg: float, params: Parameters) -> float:
+def _level_trim(speed_kt: float, nacelle_deg: float, params: Parameters):
+    """The level, unaccelerated trim, or None where there is none (the comparison then shows NaN)."""
     from ..model.trim import TrimError, trim
     try:
-        return trim(speed_kt, 0.0, nacelle_deg, 0.0, params).power_required_hp
+        result = trim(speed_kt, 0.0, nacelle_deg, 0.0, params, raise_on_failure=False)
     except TrimError:
-        return math.nan
+        return None
+    return result if result.status == "trimmed" else None
+
+
+def _power_hp(speed_kt: float, nacelle_deg: float, params: Parameters) -> float:
+    result = _level_trim(speed_kt, nacelle_deg, params)
+    return result.power_required_hp if result is not None else math.nan
 
 
 def compare_flight_power(params: Parameters | None = None) -> list[Row]:
@@ -203,17 +210,14 @@ def compare_flight_trim(params: Parameters | None = None) -> list[Row]:
     """Trim pitch attitude against the flight-test markers of Yan et al. 2023 Fig. 8 (nacelle 90 at flap 40,
     60 and 30 at flap 20; +-1.5 deg stated); weight and altitude unknown, the model at 13,000 lb sea level.
     The airplane-mode points (flaps up) are left out: this model has the flap-20 wing only."""
-    from ..model.trim import TrimError, trim
     params = (params or Parameters()).with_values(weight_lb=FLIGHT_WEIGHT_LB)
     rows = []
     for entry in read_csv("yan2023_fig8_trim_flight_test.csv"):
         nacelle, speed = float(entry["nacelle_angle_deg"]), float(entry["airspeed_kt_converted"])
         if nacelle == 0.0:
             continue
-        try:
-            pitch = trim(speed, 0.0, nacelle, 0.0, params).pitch_deg
-        except TrimError:
-            pitch = math.nan
+        result = _level_trim(speed, nacelle, params)
+        pitch = result.pitch_deg if result is not None else math.nan
         uncertainty = float(entry["pitch_uncertainty_deg"])
         rows.append(Row("flight_trim", f"pitch attitude, nacelle {nacelle:g} (flap {float(entry['flap_deg']):g})",
                         f"{speed:g} kt", "deg", pitch, float(entry["pitch_attitude_deg"]), uncertainty, uncertainty,
@@ -240,7 +244,6 @@ def compare_hover_weight(params: Parameters | None = None) -> list[Row]:
     power does."""
     from scipy.optimize import brentq
     from ..model.atmosphere import density_ratio
-    from ..model.trim import trim
     params = (params or Parameters()).with_values(rotor_speed_rad_s=TMX_ROTOR_SPEED_RAD_S)
     low, high = Parameters.info("weight_lb")["range"]
     available = [(float(e["pressure_altitude_ft"]), float(e["rotor_shaft_hp_available_per_engine"]))
@@ -256,10 +259,8 @@ def compare_hover_weight(params: Parameters | None = None) -> list[Row]:
         def excess(trial_lb):
             """Rotor power needed minus available; a weight past the thrust-coefficient limit (32) cannot hover
             at this rpm, as if it needed unbounded power."""
-            hover = trim(0.0, 0.0, 90.0, 0.0, at.with_values(weight_lb=trial_lb), raise_on_failure=False)
-            if hover.status != "trimmed":
-                return 1e6
-            return hover.power_required_hp * at.eta_p - rotor_power_hp
+            power_hp = _power_hp(0.0, 90.0, at.with_values(weight_lb=trial_lb))
+            return power_hp * at.eta_p - rotor_power_hp if math.isfinite(power_hp) else 1e6
 
         model = brentq(excess, low, high, xtol=1.0) if excess(low) < 0.0 < excess(high) else math.nan
         uncertainty = float(entry["weight_uncertainty_lb"])

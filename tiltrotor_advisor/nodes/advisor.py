@@ -35,12 +35,12 @@ from ..advisory.input_guard import REJECTED, SUSPECT, InputGuard
 from ..advisory.wind import ESTIMATED
 from ..model.parameters import ParameterError
 from ..model.units import KNOT_TO_FT_S
-from ..security.authentication import ACCEPTED
+from ..security.authentication import Verifier
 from ..takeoff.rules import PROBLEMS
 from . import conversion
 from .advisor_parameters import RECONFIGURABLE, declare_advisor_parameters, read_config
 from .advisor_session import AdvisorSession
-from .authentication import Signer, Verifier, declare_key, subscribe
+from .authentication import Signer, declare_key, subscribe
 from .declared import run_node
 from .qos import DIAGNOSTICS_DEPTH, LATCHED, STREAM
 
@@ -217,12 +217,12 @@ class AdvisorNode(LifecycleNode):
         advisory.state_stamp = message.header.stamp
         advisory.state_time_s = float(message.time_s)
         advisory.state_sequence = int(message.sequence)
-        authentication = self.verifier.check(data, message) if self.verifier is not None else None
+        # a genuine, new sequence number is taken even when the state turns out unusable: it was the key holder's
+        authentication = (self.verifier.check_and_accept(data, message.sequence) if self.verifier is not None
+                          else None)
         values = conversion.state_values(message)
         verdict = self.guard.check(conversion.guard_input(message, values, authentication,
                                                           len(self.state_publishers)))
-        if authentication == ACCEPTED:
-            self.verifier.accept(message)
         advisory.input_issue = conversion.INPUT_CONSTANTS[verdict.issue]
         advisory.authenticated = self.key is not None and verdict.status != REJECTED
         if verdict.usable and not self.roll_begun:

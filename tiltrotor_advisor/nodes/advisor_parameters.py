@@ -3,22 +3,18 @@ they make (advisor_session.AdvisorConfig)."""
 
 from __future__ import annotations
 
-from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor
 
 from ..advisory.input_guard import MAX_STEP_S, MIN_STEP_S
 from ..advisory.whatif import WHATIF_MAX_ITERATIONS
 from .advisor_session import SUBSCRIBER_WAIT_S, AdvisorConfig
-from .declared import MODEL_PARAMETERS, declare_model, float_range, model_from
+from .declared import MODEL_PARAMETERS, declare_model, float_range, integer_range, model_from
 
 # set at runtime through the parameter services: on the ground before the takeoff roll a new session (a new
 # plan) is built, the runway alone is taken at once; once the roll has begun a change is refused
 SESSION_PARAMETERS = ("runway_available_ft", "replan_timeout_s", "replan_max_iterations", "test_replan_delay_s",
                       "whatif", "whatif_max_iterations", "wait_for_subscribers")
 RECONFIGURABLE = MODEL_PARAMETERS + SESSION_PARAMETERS + ("stale_timeout_s",)
-
-
-def _integer(low: int, high: int) -> dict:
-    return {"integer_range": [IntegerRange(from_value=low, to_value=high, step=1)]}
 
 
 def declare_advisor_parameters(node) -> None:
@@ -39,22 +35,22 @@ def declare_advisor_parameters(node) -> None:
         description="a re-plan not back in this time is replaced by the precomputed plan (keep it under the "
                     "pilot delay)", **float_range(0.0001, 10.0)))
     declare("replan_max_iterations", 100, ParameterDescriptor(description="IPOPT iteration cap of the re-plan",
-                                                              **_integer(1, 3000)))
+                                                              **integer_range(1, 3000)))
     declare("whatif", True, ParameterDescriptor(
         description="keep solving the CTO and RTO from the latest state (two processes); false: the runways "
                     "required come from the plan indexed by the state alone"))
     declare("whatif_max_iterations", WHATIF_MAX_ITERATIONS, ParameterDescriptor(
         description="IPOPT iteration cap of a what-if solve (an answer that reaches it says failed)",
-        **_integer(1, 3000)))
+        **integer_range(1, 3000)))
     declare("test_replan_delay_s", 0.0, ParameterDescriptor(
         description="extra seconds added to each re-plan: only for testing the too-late fallback",
         **float_range(0.0, 60.0)))
     declare("wait_for_subscribers", 0, ParameterDescriptor(
         description="before announcing the plan (its references release a simulator waiting for them), wait "
                     f"up to {SUBSCRIBER_WAIT_S:g} s until the advisory topic has this many subscriptions, e.g. "
-                    "a recorder that must not miss the first advisories", **_integer(0, 100)))
+                    "a recorder that must not miss the first advisories", **integer_range(0, 100)))
     declare("min_state_step_s", MIN_STEP_S, ParameterDescriptor(
-        description="a state whose time_s is less than this after the previous one is refused (TOO_FREQUENT)",
+        description="a state whose time_s is less than this after the last state used is refused (TOO_FREQUENT)",
         **float_range(0.0, 0.5), **fixed))
     declare("max_state_step_s", MAX_STEP_S, ParameterDescriptor(
         description="a state whose time_s is more than this after the previous one is refused (TIME_JUMP)",

@@ -3,7 +3,8 @@
 
 The signer serializes the message with ``mac`` zeroed (rclpy.serialization.serialize_message), computes the
 HMAC of exactly those bytes, writes it into their last 32 bytes (``mac`` is every signed message's last
-field: checked at import) and publishes the bytes as they are.  The verifier checks the bytes as received.
+field: checked at import) and publishes the bytes as they are.  Receivers check the bytes as received
+(security.authentication.Verifier).
 Re-serializing a received message is not the same: CDR leaves its alignment padding unwritten, so the
 padding bytes hold whatever the serializer's buffer held (measured: two processes serializing one message
 differed in 8 padding bytes), and a MAC over re-serialized bytes fails at random.
@@ -17,12 +18,11 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
-from ..security.authentication import ACCEPTED, MAC_BYTES, ZERO_MAC, SequenceCheck, SequenceCounter, mac_of, verifies
+from ..security.authentication import MAC_BYTES, SequenceCounter, mac_of
 from ..security.keys import load_key
 
 ZEROS = np.zeros(MAC_BYTES, dtype=np.uint8)
 SIGNED_TYPES = (AircraftState, Advisory, ReferenceTrajectory)
-BAD_MAC = "bad_mac"  # a verdict of Verifier.check besides ACCEPTED, REPLAYED and OUT_OF_SEQUENCE
 
 
 def _mac_is_the_last_field(message_type) -> None:
@@ -47,11 +47,6 @@ def declare_key(node: Node) -> bytes | None:
     return load_key(path) if path else None
 
 
-def authentic(key: bytes, data: bytes) -> bool:
-    """The received bytes' last 32 are HMAC-SHA256(key, the bytes with those 32 zeroed)."""
-    return len(data) > MAC_BYTES and verifies(key, data[:-MAC_BYTES] + ZERO_MAC, data[-MAC_BYTES:])
-
-
 class Signer:
     """Numbers the messages of one publisher and, with a key, signs them: ``sign`` returns the bytes to
     publish (the message object gets the same sequence and mac)."""
@@ -69,30 +64,6 @@ class Signer:
         mac = mac_of(self.key, data)
         message.mac = np.frombuffer(mac, dtype=np.uint8)
         return data[:-MAC_BYTES] + mac
-
-
-class Verifier:
-    """Checks the messages of one topic as received: the mac under the key, then the sequence
-    (security.authentication.SequenceCheck).  ``check`` gives ACCEPTED, BAD_MAC, REPLAYED or
-    OUT_OF_SEQUENCE; ``accept`` records an accepted one."""
-
-    def __init__(self, key: bytes):
-        self.key = key
-        self.sequence = SequenceCheck()
-
-    def check(self, data: bytes, message) -> str:
-        if not authentic(self.key, data):
-            return BAD_MAC
-        return self.sequence.check(int(message.sequence))
-
-    def accept(self, message) -> None:
-        self.sequence.accept(int(message.sequence))
-
-    def check_and_accept(self, data: bytes, message) -> str:
-        verdict = self.check(data, message)
-        if verdict == ACCEPTED:
-            self.accept(message)
-        return verdict
 
 
 def subscribe(node: Node, message_type, topic: str, callback, qos, undecodable=None):

@@ -8,7 +8,7 @@ import sys
 import threading
 
 import rclpy
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterUninitializedException)
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
@@ -23,6 +23,10 @@ from ..takeoff.rules import GOVERNORS, check_governor
 
 def float_range(low: float, high: float) -> dict:
     return {"floating_point_range": [FloatingPointRange(from_value=low, to_value=high)]}
+
+
+def integer_range(low: int, high: int) -> dict:
+    return {"integer_range": [IntegerRange(from_value=low, to_value=high, step=1)]}
 
 
 def declare_model(node: Node) -> tuple[Parameters, TakeoffProcedure, str]:

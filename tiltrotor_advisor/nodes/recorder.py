@@ -32,8 +32,8 @@ from ..recording.errors import BagError, BagWriteError
 from ..recording.metadata import OfferedQos
 from rclpy.serialization import deserialize_message
 
-from ..security.authentication import ACCEPTED
-from .authentication import Verifier, declare_key
+from ..security.authentication import ACCEPTED, Verifier
+from .authentication import declare_key
 from .declared import SPIN_PERIOD_S, init_stopped_by_signals, make_node
 
 PACKAGE_TOPIC_PREFIX = "/tiltrotor/"
@@ -156,7 +156,7 @@ class Recorder(Node):
         except Exception:  # bytes that are no such message (a hostile publisher): recorded, counted, not decoded
             counts[1] += 1
             return
-        verdict = verifier.check_and_accept(cdr, message)
+        verdict = verifier.check_and_accept(cdr, message.sequence)
         counts[verdict != ACCEPTED] += 1
         if verdict != ACCEPTED and counts[1] == 1:
             self.get_logger().error(f"{topic}: a message does not authenticate ({verdict}, sequence "

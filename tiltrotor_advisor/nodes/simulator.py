@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import time
 
-from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
@@ -25,10 +25,10 @@ from ..simulation.nominal import FailureTrigger
 from ..simulation.takeoff_simulation import TakeoffSimulation
 from ..simulation.wind import Gusts
 from ..takeoff.rules import PROBLEMS
-from ..security.authentication import ACCEPTED
+from ..security.authentication import ACCEPTED, Verifier
 from . import conversion
-from .authentication import Signer, Verifier, declare_key, subscribe
-from .declared import declare_model, float_range, run_node
+from .authentication import Signer, declare_key, subscribe
+from .declared import declare_model, float_range, integer_range, run_node
 from .qos import LATCHED, STREAM
 
 
@@ -46,8 +46,7 @@ class SimulatorNode(Node):
         declare("failure_distance_ft", -1.0, ParameterDescriptor(
             description="engine failure at this distance from brake release (ft); negative: not by distance"))
         declare("failed_engine", 1, ParameterDescriptor(
-            description="which engine fails: 0 left, 1 right", integer_range=[IntegerRange(from_value=0, to_value=1,
-                                                                                            step=1)]))
+            description="which engine fails: 0 left, 1 right", **integer_range(0, 1)))
         for name, description in (
                 ("gust_kn", "peak of a 1-cosine gust along the runway (kn, + headwind; 0: none), MIL-HDBK-1797"),
                 ("gust_start_s", "when the gust begins (s after brake release)"),
@@ -58,8 +57,7 @@ class SimulatorNode(Node):
             declare(name, float(getattr(Gusts(), name)), ParameterDescriptor(description=description,
                                                                             **float_range(low, high)))
         declare("wind_seed", 0, ParameterDescriptor(description="seed of the turbulence: the same seed, the same wind",
-                                                    integer_range=[IntegerRange(from_value=0, to_value=2 ** 31 - 1,
-                                                                                step=1)]))
+                                                    **integer_range(0, 2 ** 31 - 1)))
         declare("rate_hz", 50.0, ParameterDescriptor(description="state publishing rate in simulated time (Hz)",
                                                      **float_range(1.0, 1000.0)))
         declare("real_time_factor", 1.0, ParameterDescriptor(
@@ -71,7 +69,7 @@ class SimulatorNode(Node):
         declare("wait_for_subscribers", 1, ParameterDescriptor(
             description="before brake release, also wait (within wait_for_plan_s) until this many subscriptions "
                         "match the state topic (the advisor, and a recorder), so no state is lost to discovery",
-            integer_range=[IntegerRange(from_value=0, to_value=100, step=1)]))
+            **integer_range(0, 100)))
         declare("hold_after_done_s", 0.5, ParameterDescriptor(
             description="keep publishing this long (simulated) after the takeoff is over", **float_range(0.0, 60.0)))
         declare("exit_when_done", True, ParameterDescriptor(description="exit once the takeoff is over"))
@@ -116,7 +114,7 @@ class SimulatorNode(Node):
         """Without a key every message; with one, those that verify and are new on their topic."""
         if self.verifiers is None:
             return True
-        verdict = self.verifiers[topic].check_and_accept(data, message)
+        verdict = self.verifiers[topic].check_and_accept(data, message.sequence)
         if verdict != ACCEPTED:
             self.forged += 1
             self.get_logger().error(f"{topic} message ignored: {verdict} (sequence {message.sequence}); "

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..model.trajectory import Trajectory, TrajectoryError
-from ..security.authentication import ACCEPTED, MAC_BYTES, ZERO_MAC, SequenceCheck, verifies
+from ..security.authentication import ACCEPTED, BAD_MAC, Verifier
 from ..takeoff.rules import ENGINES
 from .errors import BagError
 
@@ -169,27 +169,23 @@ def _unreadable(path: Path, error: Exception) -> BagError:
 
 
 class BagAuthentication:
-    """The recorded messages checked as a receiver checks them (security/authentication.py): each topic's
-    records as they were written (the recorder keeps the bytes), the mac their last 32 bytes, the sequence
-    above the last one accepted on the topic."""
+    """The recorded messages checked as a receiver checks them (security.authentication.Verifier, one per
+    topic): each record as it was written (the recorder keeps the bytes)."""
 
     def __init__(self, key: bytes):
         self.key = key
         self.topics: dict[str, dict] = {}
-        self._sequences: dict[str, SequenceCheck] = {}
+        self._verifiers: dict[str, Verifier] = {}
 
-    def add(self, topic: str, raw: bytes, sequence: int) -> None:
+    def add(self, topic: str, raw: bytes, sequence: int | None) -> None:
+        """One record; ``sequence`` None for one that decodes to no message (so authenticates as none)."""
         counts = self.topics.setdefault(topic, {"messages": 0, "authentic": 0, "replayed_or_out_of_sequence": 0})
         counts["messages"] += 1
-        if not (len(raw) > MAC_BYTES and verifies(self.key, bytes(raw[:-MAC_BYTES]) + ZERO_MAC,
-                                                  bytes(raw[-MAC_BYTES:]))):
+        if sequence is None:
             return
-        counts["authentic"] += 1
-        check = self._sequences.setdefault(topic, SequenceCheck())
-        if check.check(sequence) == ACCEPTED:
-            check.accept(sequence)
-        else:
-            counts["replayed_or_out_of_sequence"] += 1
+        verdict = self._verifiers.setdefault(topic, Verifier(self.key)).check_and_accept(raw, sequence)
+        counts["authentic"] += verdict != BAD_MAC
+        counts["replayed_or_out_of_sequence"] += verdict not in (BAD_MAC, ACCEPTED)
 
     def summary(self) -> dict:
         every = all(c["authentic"] == c["messages"] and not c["replayed_or_out_of_sequence"]
@@ -225,7 +221,7 @@ def read_bag(path: str | Path, key: bytes | None = None) -> RecordedRun:
                 except Exception:  # a record that is no such message (a hostile publisher): skipped, said so
                     undecodable[connection.topic] = undecodable.get(connection.topic, 0) + 1
                     if checked is not None:
-                        checked.add(connection.topic, b"", 0)
+                        checked.add(connection.topic, raw, None)
                     continue
                 messages[connection.topic].append(message)
                 if checked is not None:

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 MAC_BYTES = 32
 ZERO_MAC = bytes(MAC_BYTES)
 
-ACCEPTED, REPLAYED, OUT_OF_SEQUENCE = "accepted", "replayed", "out_of_sequence"
+ACCEPTED, BAD_MAC, REPLAYED, OUT_OF_SEQUENCE = "accepted", "bad_mac", "replayed", "out_of_sequence"
 
 
 def mac_of(key: bytes, data: bytes) -> bytes:
@@ -39,6 +39,11 @@ def mac_of(key: bytes, data: bytes) -> bytes:
 def verifies(key: bytes, data: bytes, mac: bytes) -> bool:
     """``mac`` is HMAC-SHA256(key, data), compared in constant time."""
     return len(mac) == MAC_BYTES and hmac.compare_digest(mac_of(key, data), bytes(mac))
+
+
+def authentic(key: bytes, data: bytes) -> bool:
+    """A signed message's bytes as received: their last 32 are HMAC-SHA256(key, the bytes with those zeroed)."""
+    return len(data) > MAC_BYTES and verifies(key, bytes(data[:-MAC_BYTES]) + ZERO_MAC, bytes(data[-MAC_BYTES:]))
 
 
 def first_sequence() -> int:
@@ -80,3 +85,25 @@ class SequenceCheck:
         if self.last is not None:
             self.missed += max(0, sequence - self.last - 1)
         self.last = sequence
+
+
+class Verifier:
+    """The messages of one topic as a receiver checks them: the mac of the bytes as received (``authentic``),
+    then the sequence (SequenceCheck).  ``check`` gives ACCEPTED, BAD_MAC, REPLAYED or OUT_OF_SEQUENCE;
+    ``accept`` records an accepted sequence number."""
+
+    def __init__(self, key: bytes):
+        self.key = key
+        self.sequence = SequenceCheck()
+
+    def check(self, data: bytes, sequence: int) -> str:
+        return self.sequence.check(int(sequence)) if authentic(self.key, data) else BAD_MAC
+
+    def accept(self, sequence: int) -> None:
+        self.sequence.accept(int(sequence))
+
+    def check_and_accept(self, data: bytes, sequence: int) -> str:
+        verdict = self.check(data, sequence)
+        if verdict == ACCEPTED:
+            self.accept(sequence)
+        return verdict
