@@ -119,6 +119,13 @@ class Advisor:
         return stop_process(self.process)
 
 
+def wait_for_line(log, text: str, timeout_s: float = 10.0) -> None:
+    deadline = time.monotonic() + timeout_s
+    while text not in log.read_text() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert text in log.read_text(), log.read_text()
+
+
 def test_a_keyed_simulator_flies_and_follows_only_what_verifies(ros):
     """The simulator holds the brakes until it has the advisor's CTO and RTO and an OK advisory: forged ones
     (unsigned) do not count, genuine ones (signed) release it; a forged active reference is not flown."""
@@ -137,12 +144,16 @@ def test_a_keyed_simulator_flies_and_follows_only_what_verifies(ros):
         deadline = time.monotonic() + 60.0
         while "simulator:" not in log.read_text() and time.monotonic() < deadline:
             time.sleep(0.1)
-        time.sleep(1.0)  # matched
+        deadline = time.monotonic() + 30.0  # every publisher here matched by the simulator's subscriptions
+        while (time.monotonic() < deadline
+               and not all(p.get_subscription_count() >= 1 for p in collector.publishers.values())):
+            time.sleep(0.05)
+        assert all(p.get_subscription_count() >= 1 for p in collector.publishers.values())
         for name in ("cto", "rto"):
             collector.publish(f"{prefix}/{name}", ReferenceTrajectory(kind=0 if name == "cto" else 1), sign=False)
-        time.sleep(1.5)
+        wait_for_line(log, "cto message ignored: bad_mac")
+        wait_for_line(log, "rto message ignored: bad_mac")
         assert not collector.received(STATE)  # forged references: still waiting for the plan
-        assert "cto message ignored: bad_mac" in log.read_text()
         for name in ("cto", "rto"):
             collector.publish(f"{prefix}/{name}", ReferenceTrajectory(kind=0 if name == "cto" else 1))
         standing = collector.wait_for(STATE, timeout_s=10.0)  # genuine: at brake release, waiting for an answer
@@ -150,17 +161,14 @@ def test_a_keyed_simulator_flies_and_follows_only_what_verifies(ros):
         assert all(verifies_by_the_recipe(key, data) for data in raw)  # the states it publishes are signed
         forged = Advisory(status=Advisory.STATUS_OK, state_time_s=0.0)
         collector.publish(ADVISORY, forged, sign=False)
-        time.sleep(1.0)
+        wait_for_line(log, "advisory message ignored: bad_mac")
+        time.sleep(0.5)  # states published meanwhile are still at brake release
         assert all(m.time_s == 0.0 for m in collector.received(STATE))  # a forged answer does not release it
-        assert "advisory message ignored: bad_mac" in log.read_text()
         collector.publish(ADVISORY, Advisory(status=Advisory.STATUS_OK, state_time_s=0.0))
         rolling = collector.wait_for(STATE, lambda m: m.time_s > 0.5, timeout_s=10.0)
         assert rolling.distance_ft > 0.0
         collector.publish(f"{prefix}/active", ReferenceTrajectory(kind=0, active=True), sign=False)
-        deadline = time.monotonic() + 5.0
-        while "active message ignored: bad_mac" not in log.read_text() and time.monotonic() < deadline:
-            time.sleep(0.05)
-        assert "active message ignored: bad_mac" in log.read_text()
+        wait_for_line(log, "active message ignored: bad_mac")
         assert "active reference not flown" not in log.read_text()  # it never got as far as trying
     finally:
         collector.close()
