@@ -49,7 +49,7 @@ figures: $(STAMP)
 # Compute the reference answers and print every difference from test/reference_answers.json;
 # `make reference-answers UPDATE=1` also writes them (only for a change of the model that is meant).
 reference-answers: $(STAMP)
-	$(BIN)/python test/reference_answers.py $(if $(UPDATE),--update)
+	$(BIN)/python test/reference_answers.py $(if $(UPDATE),--update) $(if $(REASON),--reason "$(REASON)")
 
 clean:
 	rm -rf $(VENV) out build *.egg-info

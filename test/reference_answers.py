@@ -292,6 +292,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("groups", nargs="*", metavar="GROUP", help=", ".join(GROUPS) + " (default: all)")
     parser.add_argument("--update", action="store_true", help="write the new values into the file")
+    parser.add_argument("--reason", default="", help="with --update: the meant change of the model, recorded in "
+                        "the provenance (the commit message says it too)")
     args = parser.parse_args(argv)
     unknown = [g for g in args.groups if g not in GROUPS]
     if unknown:
@@ -314,9 +316,15 @@ def main(argv=None) -> int:
     if args.update:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                                 cwd=PATH.parent).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True,
+                               text=True, cwd=PATH.parent).stdout.strip()
         data["provenance"] = {"command": "test/reference_answers.py --update", "commit": commit,
                               "date": datetime.date.today().isoformat(),
-                              "note": "this code's own answers at that commit; see the module docstring"}
+                              "note": "this code's own answers at that commit" + (
+                                  " with the working tree's changes of the commit that follows it" if dirty else "")
+                              + "; see the module docstring"}
+        if args.reason:
+            data["provenance"]["reason"] = args.reason
         PATH.write_text(json.dumps(data, indent=1, sort_keys=False) + "\n")
         print(f"wrote {PATH}")
     return 1 if changed and not args.update else 0

@@ -25,7 +25,8 @@ NACELLE_RATE_DEG_S = 7.5  # (33)
 THRUST_RATE_LIMIT = 5.0  # |dCTbar/dtau|, (33)
 STICK_RATE_LIMIT = 0.5  # |dsbar/dtau|, (33)
 AIR_DENSITY_SLUG_FT3 = 0.0023769
-BLADE_CD = 0.015
+BLADE_CD = 0.015  # App. B's constant c_d; the model's profile drag now follows TM-86833 (issue 17)
+K_IND = 1.10  # MODEL.md section 12 since issue 17 (App. B's list says 1.15)
 ETA_P = 0.95
 FLAP_DEG = 20.0
 

@@ -57,8 +57,10 @@ def test_nominal_cto_is_optimal_and_meets_every_constraint(cto):
         assert abs(end[key]) < 1e-6, key
     assert end["omega_dot_rad_s2"] >= -1e-6  # (41)
     tr = _path_constraints_hold(result)
-    # the thrust limit (32) binds: the continuation pulls the most the rotor can give
-    assert tr["thrust_coefficient"].max() / spec.SOLIDITY == pytest.approx(spec.CT_OVER_SIGMA_RANGE[1], abs=1e-6)
+    # the thrust limit (32) holds; since issue 17's model changes (K_ind 1.10, the profile drag rising with blade
+    # loading) it no longer binds: the continuation pulls hard (C_T/sigma 0.153 measured) but short of 0.17
+    loading = tr["thrust_coefficient"].max() / spec.SOLIDITY
+    assert 0.12 < loading < spec.CT_OVER_SIGMA_RANGE[1] - 1e-3
     assert 600 < result.runway_ft < 800
     assert result.runway_ft == pytest.approx(result.trajectory["distance_ft"][-1])
 
@@ -75,6 +77,12 @@ def test_nominal_rto_is_optimal_and_meets_every_constraint(rto):
     assert end["nacelle_deg"] >= spec.RTO_NACELLE_MIN_DEG - TOL  # (47)
     tr = _path_constraints_hold(result)
     assert tr["pitch_deg"].max() == pytest.approx(spec.PITCH_RANGE_DEG[1], abs=1e-5)  # the flare reaches (31)
+    # the RTO starts from a gentle and a hard flare (issue 17): from the gentle one alone the nominal RTO ends in
+    # the other local optimum, a dive that touches down fast and brakes long (docs/results.md)
+    starts = {s["start"]: s for s in result.starts}
+    assert set(starts) == {"profile guess", "profile guess, hard flare"} and result.start == "profile guess, hard flare"
+    assert starts["profile guess"]["runway_ft"] > result.runway_ft + 300.0
+    assert end["touchdown_speed_ft_s"] < 20.0  # the slow-touchdown flare
     braking = end["touchdown_speed_ft_s"] ** 2 / (2 * spec.BRAKING_G * spec.GRAVITY_FT_S2)  # (42)
     assert end["braking_distance_ft"] == pytest.approx(braking)
     assert result.runway_ft == pytest.approx(end["touchdown_distance_ft"] + braking)
@@ -83,8 +91,11 @@ def test_nominal_rto_is_optimal_and_meets_every_constraint(rto):
 def test_the_paper_findings_hold_for_the_nominal_case(cto, rto):
     assert rto.runway_ft > cto.runway_ft  # RTO needs more runway than CTO
     omega = rto.trajectory["rotor_speed_rad_s"] / spec.ROTOR_SPEED_RAD_S
-    low, high = spec.GOVERNOR_OFF_ROTOR_SPEED_RATIO  # the RTO touches both rotor-speed limits
-    assert omega.max() == pytest.approx(high, abs=1e-6) and omega.min() == pytest.approx(low, abs=1e-6)
+    low, high = spec.GOVERNOR_OFF_ROTOR_SPEED_RATIO  # the RTO touches both rotor-speed limits: the upper one
+    # exactly; the lower one, since issue 17, at 13,000 and 15,000 lb (0.780, 0.781) and within 1 % at the
+    # nominal 14,000 lb (0.787 measured; docs/results.md)
+    assert omega.max() == pytest.approx(high, abs=1e-6)
+    assert low - 1e-6 <= omega.min() <= low + 0.01
 
 
 def test_resimulation_of_the_optimal_controls_agrees(cto, rto):
@@ -143,8 +154,9 @@ def test_governor_on_holds_rotor_speed_in_its_band():
     tr = _path_constraints_hold(result, "on")
     omega = tr["rotor_speed_rad_s"] / spec.ROTOR_SPEED_RAD_S  # the band's lower edge binds as the rotor slows
     assert omega.min() == pytest.approx(spec.GOVERNOR_ON_ROTOR_SPEED_RATIO[0], abs=1e-6)
-    # with the governor on, (36) binds instead of (35) alone: the climb rate is exactly 100 ft/min
-    assert result.terminal["climb_rate_fpm"] == pytest.approx(spec.CTO_CLIMB_RATE_FPM, abs=1e-4)
+    # (36) holds; since issue 17 it no longer binds (the one-engine margin at 45-50 kn grew from 37 to 172 hp:
+    # 406 ft/min measured at the screen height, docs/results.md) and (35) alone ends the climb
+    assert result.terminal["climb_rate_fpm"] > spec.CTO_CLIMB_RATE_FPM + 50.0
     assert result.terminal["height_ft"] == pytest.approx(spec.CTO_HEIGHT_FT, abs=1e-4)
 
 

@@ -14,19 +14,23 @@ APPENDIX_B = {
     "weight_lb": 14000.0, "rotor_radius_ft": 12.5, "rotor_speed_rad_s": 61.68, "solidity": 0.089,
     "nacelle_min_deg": 0.0, "nacelle_max_deg": 95.0, "p_oei_hp": 1250.0, "power_decay_time_s": 0.2,
     "pilot_delay_s": 1.0, "pitch_min_deg": -40.0, "pitch_max_deg": 40.0, "ct_min_over_sigma": 0.0001,
-    "ct_max_over_sigma": 0.17, "ground_effect_factor": 1.0, "blade_cd": 0.015, "slipstream_area_efficiency": 0.9,
+    "ct_max_over_sigma": 0.17, "ground_effect_factor": 1.0, "slipstream_area_efficiency": 0.9,
     "slipstream_velocity_factor": 1.5, "eta_p": 0.95, "tail_efficiency": 0.9, "cyclic_max_deg": 12.0,
     "elevator_max_deg": 20.0, "governor_gain": 12.0, "nacelle_rate_deg_s": 7.5, "flap_deg": 20.0,
     "air_density": 0.0023769, "thrust_rate_limit": 5.0, "stick_rate_limit": 0.5,  # (33)
     "download_critical_speed": 40.0, "download_shape_a": 1.386, "download_shape_b": 3.114,  # (A21)
-    # the parameter list's 1.15 (its sensitivity table labels 1.10 nominal; the validation issue settles it)
-    "k_ind": 1.15,
+    # MODEL.md now says 1.10 (the value the paper's runs used; its parameter list says 1.15): issue 17
+    "k_ind": 1.10,
 }
+# Where the model departs from App. B on purpose, with the data behind it (issue 17, docs/model.md
+# "Validation"): the blade profile drag of eq. (20) fitted to the TM-86833 full-scale rotor hover test
+# (bench/profile_drag_fit.py) in place of App. B's constant c_d = 0.015
+FROM_VALIDATION = {"blade_cd": 0.00975, "blade_cd_stall_rise": 0.0104, "blade_stall_width": 0.0235}
 
 
 def test_nominal_values_are_valid_and_match_the_spec():
     p = Parameters().validate()
-    for name, value in APPENDIX_B.items():
+    for name, value in {**APPENDIX_B, **FROM_VALIDATION}.items():
         assert getattr(p, name) == value, name
     for name in VARIED_BY_LATER_STUDIES:
         assert name in Parameters.names()

@@ -106,3 +106,21 @@ def test_the_vortex_ring_blend_is_half_way_on_the_boundary_of_eq_17():
     assert weight(on_boundary - 0.3, tangential) > 0.99
     assert weight(on_boundary + 0.05, tangential) < 0.01  # outside: a slower descent
     assert weight(on_boundary, tangential + 0.2) < 0.01  # outside: more tangential flow
+
+
+def test_the_profile_term_of_eq_20_uses_the_blade_loading_drag_of_docs_model_md():
+    """Eq. (20)'s sigma c_d (1 + 4.7 mu^2) / 8 with c_d = 0.00975 + 0.0104 exp((C_T/sigma - 0.15) / 0.0235)
+    (issue 17: fitted to TM-86833; the numbers written here, not read from the code under test)."""
+    import math
+    from tiltrotor_advisor.model.parameters import Parameters
+    from tiltrotor_advisor.model.rotor import rotor_state
+    params = Parameters()
+    rho, radius, omega, sigma = 0.0023769, 12.5, 61.68, 0.089
+    area, tip = math.pi * radius ** 2, omega * radius
+    for loading, forward_ft_s in ((0.08, 0.0), (0.15, 0.0), (0.17, 0.0), (0.10, 100.0)):
+        thrust = loading * sigma * rho * area * tip ** 2
+        state = rotor_state(forward_ft_s, 0.0, 0.0, thrust, 0.0, math.pi / 2, omega, params)
+        mu = forward_ft_s / tip
+        c_d = 0.00975 + 0.0104 * math.exp((loading - 0.15) / 0.0235)
+        expected = (2.0 / 0.95) * rho * area * tip ** 3 * sigma * c_d * (1.0 + 4.7 * mu * mu) / 8.0  # (19), (20)
+        assert float(state.profile_power) == pytest.approx(expected, rel=1e-12), loading

@@ -85,3 +85,24 @@ def test_study_bad_input_is_refused_before_any_solve(argv, message, capsys, tmp_
     assert main(argv + ["--out", str(tmp_path)]) == 2
     assert message in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
+
+
+def test_saved_cases_of_other_code_are_run_again(tmp_path, monkeypatch, capsys):
+    """A sweep resumed after a change of the model (or of anything that computes a case) redoes every case:
+    resuming from answers of another model would report them as this one's."""
+    from tiltrotor_advisor.analysis import sweep
+    items = cases("governor")[:1]
+    calls = []
+
+    def counting(case):
+        calls.append(case.key)
+        return {"key": case.key, "value": len(calls)}
+
+    run_sweep(items, counting, tmp_path)
+    run_sweep(items, counting, tmp_path)  # same code: resumed
+    assert calls == [items[0].key] and "resuming: 1 of 1" in capsys.readouterr().err
+    monkeypatch.setattr(sweep, "computed_by", lambda: "another model")
+    records = run_sweep(items, counting, tmp_path)
+    assert calls == [items[0].key] * 2 and records[0]["value"] == 2
+    assert "computed by other code: every case runs again" in capsys.readouterr().err
+    assert (tmp_path / "cases" / "source.txt").read_text() == "another model\n"

@@ -28,7 +28,11 @@ def test_pilot_delay_keeps_rotor_speed_by_the_governor(nominal):
     omega = np.array(nominal.delay_history["states"])[:, 4]
     assert np.abs(omega - 61.68).max() < 1e-6  # eq. (48) from Omega = Omega0 keeps it there
     thrust = np.array(nominal.delay_history["thrust_lb"])
-    assert thrust[-1] < 0.75 * thrust[0]  # thrust follows the decaying power (1,250 of 2,100 hp)
+    # thrust follows the decaying power, eq. (18): from the all-engine power to nearly P_OEI = 1,250 hp in 1 s
+    # (t_p = 0.2 s).  Momentum theory's P ~ T^1.5 in hover (P ~ T at constant inflow, P ~ T^2 with a constant
+    # v_i/T): the thrust falls by less than the power and by more than its square root
+    power_ratio = 1250.0 / nominal.failure.power_before_failure_hp
+    assert power_ratio < thrust[-1] / thrust[0] < power_ratio ** 0.5
 
 
 def test_pilot_delay_adds_about_75_ft(nominal):

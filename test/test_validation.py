@@ -12,8 +12,11 @@ from types import SimpleNamespace
 
 import pytest
 
-from tiltrotor_advisor.analysis.validation import (compare_gtrs_loads, compare_gtrs_trim, report_markdown,
-                                                   validate)
+from tiltrotor_advisor.analysis.validation import (compare_gtrs_loads, compare_gtrs_trim, compare_hover_rotor,
+                                                   report_markdown, validate)
+from tiltrotor_advisor.analysis.validation_components import flap_40_wing
+from tiltrotor_advisor.model.parameters import Parameters
+from tiltrotor_advisor.model.rotor import blade_drag_coefficient
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -48,6 +51,36 @@ def test_known_loads_give_the_known_table():
     assert rows["airframe drag"].difference == pytest.approx(-92.8) and not rows["airframe drag"].within
 
 
+def _wing_table_row(flap, mast, alpha):
+    import csv
+    with (ROOT / "tiltrotor_advisor" / "data" / "xv15" / "wing_pylon_cl_cd.csv").open() as stream:
+        return next(r for r in csv.DictReader(stream) if float(r["flap_deg"]) == flap
+                    and float(r["mast_angle_deg"]) == mast and float(r["alpha_deg"]) == alpha)
+
+
+def test_the_flap_40_wing_is_the_table_times_q_and_the_wing_area():
+    row = _wing_table_row(40.0, 0.0, 0.0)  # CR-166536 Table 4-II, helicopter mode
+    lift, drag = flap_40_wing(0.0, 10.0, Parameters())
+    assert lift == pytest.approx(float(row["CL"]) * 10.0 * 181.0) and drag == pytest.approx(float(row["CD"]) * 1810.0)
+    between = flap_40_wing(-2.0, 1.0, Parameters())[1]  # linear between the table's -4 and 0 deg
+    assert between == pytest.approx(181.0 * (float(_wing_table_row(40.0, 0.0, -4.0)["CD"]) + float(row["CD"])) / 2)
+
+
+def test_the_blade_drag_coefficient_rises_with_blade_loading_and_is_the_papers_without_the_rise():
+    # eq. (20)'s c_d; docs/model.md: c_d = c_d0 + c_d,s exp((C_T/sigma - 0.15) / w_s), c_d,s = 0 by default
+    paper = Parameters().with_values(blade_cd=0.015, blade_cd_stall_rise=0.0)
+    for loading in (0.01, 0.1, 0.17):
+        assert float(blade_drag_coefficient(loading * paper.solidity, paper)) == pytest.approx(0.015, abs=1e-15)
+    fitted = Parameters()  # the defaults since issue 17
+    assert (fitted.blade_cd, fitted.blade_cd_stall_rise, fitted.blade_stall_width) == (0.00975, 0.0104, 0.0235)
+    assert float(blade_drag_coefficient(0.15 * fitted.solidity, fitted)) == pytest.approx(0.00975 + 0.0104)
+    assert float(blade_drag_coefficient((0.15 + 0.0235) * fitted.solidity, fitted)) == \
+        pytest.approx(0.00975 + 0.0104 * math.e)
+    # the fit follows the TM-86833 test far better than the constant: within its +-0.0001 at 10 of 17 points
+    within = sum(row.within for row in compare_hover_rotor(fitted))
+    assert within == 10 and sum(row.within for row in compare_hover_rotor(paper)) == 2
+
+
 @pytest.fixture(scope="module")
 def result():
     return validate()
@@ -59,35 +92,46 @@ def _row(result, comparison, quantity, condition):
 
 
 def test_the_validated_figures_of_this_model(result):
-    """The model as it stands (issue 17 will change it, and these with it).  Measured 2026-12-18: the thrust
-    per rotor matches GTRS at 40 kt, the pitch is 3-8 deg less nose-down at 40-100 kt, the wing lifts far more
-    (flap 20 here, flap 40 in GTRS) and the airframe drag is lower."""
+    """The model as issue 17 left it (K_ind 1.10, the blade profile drag fitted to TM-86833): these move with
+    the model, and the commit that moves them says so.  Measured 2026-12-21 (docs/validation.md)."""
     assert result["conditions"]["weight_lb"] == 13000.0 and result["conditions"]["nacelle_deg"] == 90.0
+    # the trim does not depend on the power: as before issue 17
     assert _row(result, "gtrs_trim", "thrust per rotor", "40 kt")["model"] == pytest.approx(6095.1, abs=5.0)
     assert _row(result, "gtrs_trim", "pitch attitude", "40 kt")["model"] == pytest.approx(0.57, abs=0.05)
     assert _row(result, "gtrs_trim", "pitch attitude", "100 kt")["difference"] == pytest.approx(8.19, abs=0.05)
     assert _row(result, "gtrs_loads", "wing lift", "100 kt")["model"] == pytest.approx(2906.7, abs=10.0)
     assert _row(result, "gtrs_loads", "wing drag", "40 kt")["model"] == pytest.approx(294.9, abs=3.0)
     assert result["comparisons"]["gtrs_trim"]["within"] == 2 and result["comparisons"]["gtrs_loads"]["within"] == 4
-    # the isolated rotor in hover: about 9 % more power than the TM-86833 test fit at C_T/sigma 0.10 (0.00865)
+    # the parts at GTRS's own state: the tail pushes down where GTRS's lifts (CR-166537 at 40 kt: Z -75.4 lb),
+    # and that is nearly all of the airframe's pitching-moment difference; the flap-40 table's wing drag is
+    # GTRS's within 1 %
+    tail = _row(result, "gtrs_components", "horizontal tail Z (down)", "40 kt")
+    moment = _row(result, "gtrs_components", "airframe pitching moment (nose-up)", "40 kt")
+    assert tail["data"] == pytest.approx(-75.388) and tail["model"] == pytest.approx(98.6, abs=0.5)
+    assert 21.57 * tail["difference"] / moment["difference"] == pytest.approx(0.97, abs=0.01)  # l_HS, constants.csv
+    for speed in ("40 kt", "60 kt", "80 kt", "100 kt"):
+        wing = _row(result, "gtrs_components", "wing drag, flap-40 table", speed)
+        assert abs(wing["difference"]) < 0.01 * wing["data"], speed
+    assert result["comparisons"]["gtrs_components"]["count"] == 36
+    # the isolated rotor in hover: within the TM-86833 fit's +-0.0001 at 10 of 17 points (2 with App. B's c_d)
     hover = _row(result, "hover_rotor", "C_P/sigma", "C_T/sigma 0.10")
-    assert hover["data"] == 0.00865 and hover["model"] == pytest.approx(0.00955, abs=0.00002)
-    assert result["comparisons"]["hover_rotor"]["count"] == 17
+    assert hover["data"] == 0.00865 and hover["model"] == pytest.approx(0.00871, abs=0.00002)
+    assert result["comparisons"]["hover_rotor"]["count"] == 17 and result["comparisons"]["hover_rotor"]["within"] == 10
     # level flight over hover power, nacelle 90: the data's bucket near 45 KCAS matches, above it the model's
     # power rises far less (94.3 KCAS: 1,892 / 1,855 hp in flight)
     low = _row(result, "flight_power", "power / hover power, nacelle 90", "44.7 kcas")
     assert low["data"] == pytest.approx(1048 / 1855) and low["within"]
     fast = _row(result, "flight_power", "power / hover power, nacelle 90", "94.3 kcas")
-    assert fast["data"] == pytest.approx(1892 / 1855) and fast["model"] == pytest.approx(0.55, abs=0.01)
+    assert fast["data"] == pytest.approx(1892 / 1855) and fast["model"] == pytest.approx(0.52, abs=0.01)
     assert result["comparisons"]["flight_power"]["count"] == 23
     # trim pitch against Yan 2023's flight markers: less nose-down here also at nacelle 60, where both are flap 20
     n60 = _row(result, "flight_trim", "pitch attitude, nacelle 60 (flap 20)", "101.1 kt")
     assert n60["data"] == 3.0 and n60["model"] == pytest.approx(6.95, abs=0.05) and not n60["within"]
     assert result["comparisons"]["flight_trim"]["count"] == 14
-    # the heaviest OGE hover at take-off power (TM X-62407 fig. 5.1.1): this model hovers heavier, at sea level
-    # its C_T/sigma limit comes first
+    # the heaviest OGE hover at take-off power (TM X-62407 fig. 5.1.1): 2.5-3.5 % heavier than the chart; at
+    # 229 ft beyond this model's 16,000 lb
     at_6183 = _row(result, "hover_weight", "OGE hover weight at take-off power", "6183 ft")
-    assert at_6183["data"] == 13554.0 and at_6183["model"] == pytest.approx(14357.8, abs=5.0)
+    assert at_6183["data"] == 13554.0 and at_6183["model"] == pytest.approx(13974.7, abs=5.0)
     assert math.isnan(_row(result, "hover_weight", "OGE hover weight at take-off power", "229 ft")["model"])
     assert any("flap 40" in note for note in result["notes"])  # said plainly
     for name, entry in result["comparisons"].items():

@@ -2,7 +2,9 @@
 
 Each finished case is written at once to ``DIR/cases/<key>.json``, so an
 interrupted sweep resumes without redoing them: a case whose file reads back
-is not run again.  Workers are separate processes (``spawn``), each with its
+is not run again, unless the code that computes cases has changed since
+(``DIR/cases/source.txt`` holds its digest, ``computed_by``): a changed model
+makes every saved case stale.  Workers are separate processes (``spawn``), each with its
 own solvers (built once per process) and compiled-function cache hits.  A
 sweep may give each worker a context (``worker_context``, e.g. a
 DecisionAnalysis whose warm starts carry from one case to the next), made
@@ -20,7 +22,17 @@ from functools import partial
 from pathlib import Path
 from typing import Callable, Iterable
 
+from ..model.compiled import digest_of, source_files
 from ..output import to_json, write_atomically
+
+# the subpackages whose code computes a case (the model, procedure, optimiser, advisory, simulation and
+# campaign), with the package data: a saved case computed by other code is run again
+COMPUTED_BY = ("model", "takeoff", "optimal", "advisory", "simulation", "campaign")
+SOURCE_FILE = "source.txt"
+
+
+def computed_by() -> str:
+    return digest_of(source_files(COMPUTED_BY))
 
 
 def _saved(path: Path):
@@ -28,6 +40,13 @@ def _saved(path: Path):
         return json.loads(path.read_text())
     except (OSError, ValueError):
         return None  # missing or cut short: run it again
+
+
+def _saved_source(path: Path) -> str | None:
+    try:
+        return path.read_text().strip()
+    except OSError:
+        return None
 
 
 def run_sweep(items: list, function: Callable, out_dir: Path, jobs: int = 1, scheduler: str | None = None,
@@ -43,7 +62,13 @@ def run_sweep(items: list, function: Callable, out_dir: Path, jobs: int = 1, sch
     stream = stream or sys.stderr
     folder = Path(out_dir) / "cases"
     folder.mkdir(parents=True, exist_ok=True)
-    records = {item.key: _saved(folder / f"{item.key}.json") for item in items}
+    source, source_path = computed_by(), folder / SOURCE_FILE
+    fresh = _saved_source(source_path) == source
+    if not fresh and any(folder.glob("*.json")):
+        print(f"the saved cases in {folder} were computed by other code: every case runs again", file=stream,
+              flush=True)
+    write_atomically(source_path, source + "\n")
+    records = {item.key: _saved(folder / f"{item.key}.json") if fresh else None for item in items}
     pending = [item for item in items if records[item.key] is None]
     if cost is not None:
         pending.sort(key=cost, reverse=True)

@@ -25,68 +25,14 @@ their difference and the data's uncertainty; ``within`` says whether the differe
 
 from __future__ import annotations
 
-import csv
 import math
-from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..model.parameters import Parameters
-
-DATA = Path(__file__).resolve().parents[1] / "data" / "xv15" / "validation"
-GTRS_WEIGHT_LB = 13000.0
-GTRS_DENSITY = 0.002377  # slug/ft^3, printed in CR-166537
-GTRS_ROTOR_SPEED_RAD_S = 589.0 * 2.0 * math.pi / 60.0
-GTRS_STICK_NEUTRAL_IN = 4.8  # Table C-1's stick: 9.6 in of travel, neutral at mid-travel
-TRIM_SPEEDS_KT = (20.0, 40.0, 60.0, 80.0, 100.0)
-PITCH_TARGET_DEG = 1.0
-THRUST_TARGET = 0.03  # of the data's thrust
-LOAD_TARGET = 0.10
-DATA_NAMES = {"gtrs_trim": "GTRS", "gtrs_loads": "GTRS", "hover_rotor": "TM-86833", "flight_power": "TM-84222",
-              "flight_trim": "Yan 2023", "hover_weight": "TM X-62407"}
-FLAP_NOTE = ("GTRS trims at flap 40 / flaperon 25; this model has the GTRS wing tables of flap 20 / 12.5 only "
-             "(docs/model.md), so its wing is the flap-20 wing")
-
-
-@dataclass(frozen=True)
-class Row:
-    comparison: str
-    quantity: str
-    condition: str  # e.g. "40 kt"
-    unit: str
-    model: float
-    data: float
-    uncertainty: float  # the data's, in the same unit (printed precision where that is all there is)
-    tolerance: float  # what the difference is judged against (the issue's target, or the uncertainty)
-    x: float = math.nan  # the condition as a number, for the figure (airspeed, thrust coefficient)
-    x_label: str = "airspeed (kt)"
-
-    @property
-    def difference(self) -> float:
-        return self.model - self.data
-
-    @property
-    def within(self) -> bool:
-        return math.isfinite(self.difference) and abs(self.difference) <= self.tolerance
-
-    def as_dict(self) -> dict:
-        return {**asdict(self), "difference": self.difference, "within": self.within}
-
-
-def number(value: float, signed: bool = False) -> str:
-    """Two decimals, or five for the small coefficients."""
-    digits = 5 if 0.0 < abs(value) < 0.1 else 2
-    return f"{value:+.{digits}f}" if signed else f"{value:.{digits}f}"
-
-
-def read_csv(name: str) -> list[dict]:
-    with (DATA / name).open(newline="") as stream:
-        return list(csv.DictReader(stream))
-
-
-def gtrs_conditions(params: Parameters | None = None) -> Parameters:
-    """The model's parameters at the GTRS check cases' weight, density and rotor speed."""
-    return (params or Parameters()).with_values(weight_lb=GTRS_WEIGHT_LB, air_density=GTRS_DENSITY,
-                                                rotor_speed_rad_s=GTRS_ROTOR_SPEED_RAD_S)
+from .validation_components import compare_gtrs_components
+from .validation_rows import (DATA_NAMES, FLAP_NOTE, GTRS_DENSITY, GTRS_ROTOR_SPEED_RAD_S,
+                              GTRS_STICK_NEUTRAL_IN, GTRS_WEIGHT_LB, LOAD_TARGET, NOT_COMPARED, PITCH_TARGET_DEG,
+                              THRUST_TARGET, TRIM_SPEEDS_KT, Row, gtrs_conditions, number, read_csv)
 
 
 def model_trims(params: Parameters, speeds_kt=TRIM_SPEEDS_KT) -> dict:
@@ -226,6 +172,7 @@ def compare_flight_trim(params: Parameters | None = None) -> list[Row]:
 
 
 TMX_ROTOR_SPEED_RAD_S = 565.0 * 2.0 * math.pi / 60.0  # the chart's 740 ft/s tip speed
+HOVER_CT_LIMIT = 0.2  # C_T/sigma, the top of ct_max_over_sigma's range: the hover weight is the power's
 
 
 def _interpolated(x: float, points: list[tuple[float, float]]) -> float:
@@ -240,11 +187,14 @@ def compare_hover_weight(params: Parameters | None = None) -> list[Row]:
     in hover (its power required times eta_p) is the chart's rotor shaft power available of both engines (fig.
     6.2.2, interpolated in altitude), at the chart's 565 rpm and the day's density.  The chart assumed 7 %
     download; this model's own download stands.  Rows whose weight is outside this model's 10,000-16,000 lb
-    are left out; NaN where this model's thrust-coefficient limit (C_T/sigma 0.17) stops the hover before the
-    power does."""
+    are left out.  The chart's weights are power-limited; at 565 rpm this model's rotor reaches the paper's
+    C_T/sigma limit of 0.17 (a path constraint of the takeoff problems, eq. 32) before its power does at
+    every altitude of the chart, so the limit is lifted to HOVER_CT_LIMIT (the rotor test of TM-86833 went to
+    0.18) and the weight compared is where the power runs out; NaN where it is outside the weight range."""
     from scipy.optimize import brentq
     from ..model.atmosphere import density_ratio
-    params = (params or Parameters()).with_values(rotor_speed_rad_s=TMX_ROTOR_SPEED_RAD_S)
+    params = (params or Parameters()).with_values(rotor_speed_rad_s=TMX_ROTOR_SPEED_RAD_S,
+                                                  ct_max_over_sigma=HOVER_CT_LIMIT)
     low, high = Parameters.info("weight_lb")["range"]
     available = [(float(e["pressure_altitude_ft"]), float(e["rotor_shaft_hp_available_per_engine"]))
                  for e in read_csv("tmx62407_power_available_per_engine.csv") if e["ambient"] == "standard_day"]
@@ -257,8 +207,8 @@ def compare_hover_weight(params: Parameters | None = None) -> list[Row]:
         rotor_power_hp = 2.0 * _interpolated(altitude, available)
 
         def excess(trial_lb):
-            """Rotor power needed minus available; a weight past the thrust-coefficient limit (32) cannot hover
-            at this rpm, as if it needed unbounded power."""
+            """Rotor power needed minus available; a weight past even the lifted thrust-coefficient limit
+            cannot hover at this rpm, as if it needed unbounded power."""
             power_hp = _power_hp(0.0, 90.0, at.with_values(weight_lb=trial_lb))
             return power_hp * at.eta_p - rotor_power_hp if math.isfinite(power_hp) else 1e6
 
@@ -273,8 +223,9 @@ def validate(params: Parameters | None = None) -> dict:
     """Every comparison implemented so far, JSON-ready: rows, notes and a summary per comparison."""
     conditions = gtrs_conditions(params)
     trims = model_trims(conditions)
-    rows = compare_gtrs_trim(trims) + compare_gtrs_loads(trims) + compare_hover_rotor(params) + \
-        compare_flight_power(params) + compare_flight_trim(params) + compare_hover_weight(params)
+    rows = compare_gtrs_trim(trims) + compare_gtrs_loads(trims) + compare_gtrs_components(params) + \
+        compare_hover_rotor(params) + compare_flight_power(params) + compare_flight_trim(params) + \
+        compare_hover_weight(params)
     comparisons = {}
     for row in rows:
         entry = comparisons.setdefault(row.comparison, {"rows": [], "within": 0, "count": 0})
@@ -284,10 +235,7 @@ def validate(params: Parameters | None = None) -> dict:
     return {"conditions": {"weight_lb": GTRS_WEIGHT_LB, "air_density": GTRS_DENSITY,
                            "rotor_speed_rad_s": GTRS_ROTOR_SPEED_RAD_S, "nacelle_deg": 90.0,
                            "flight_path_angle_deg": 0.0},
-            "comparisons": comparisons, "notes": [FLAP_NOTE,
-                                                  "not yet compared (issue 17 continues): Yan 2023 stick, collective "
-                                                  "and power; the 95 F hover weights; airplane mode with flaps up (TM-84222, Yan 2023: "
-                                                  "flap-20 wing only here)"]}
+            "comparisons": comparisons, "notes": [FLAP_NOTE, NOT_COMPARED]}
 
 
 def report_markdown(result: dict) -> str:
@@ -311,12 +259,17 @@ def report_markdown(result: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+FIGURE_COLUMNS = 6
+
+
 def figure(result: dict, path: Path) -> Path:
     """Model curves over the data points, one panel per quantity."""
     from ..plotting import plt, save_figure
     quantities = [(name, q) for name, entry in result["comparisons"].items()
                   for q in dict.fromkeys(r["quantity"] for r in entry["rows"])]
-    fig, axes = plt.subplots(2, math.ceil(len(quantities) / 2), figsize=(4 * math.ceil(len(quantities) / 2), 6.5))
+    columns = min(FIGURE_COLUMNS, len(quantities))
+    rows = math.ceil(len(quantities) / columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(4 * columns, 3.2 * rows), squeeze=False)
     for axis, (name, quantity) in zip(axes.ravel(), quantities):
         rows = [r for r in result["comparisons"][name]["rows"] if r["quantity"] == quantity]
         xs = [r["x"] for r in rows]

@@ -64,10 +64,15 @@ class Parameters:
     rotor_speed_rad_s: float = _p(61.68, "rad/s", 50.0, 70.0, "paper App. B (589 rpm)", "Omega0",
                                   "governed rotor speed")
     solidity: float = _p(_constant("sigma"), "-", 0.05, 0.15, "TM X-62407 via " + _CSV, "sigma", "rotor solidity")
-    k_ind: float = _p(1.15, "-", 1.0, 1.5, "paper App. B (its sensitivity table labels 1.10 nominal)", "K_ind",
-                      "induced power factor")
+    k_ind: float = _p(1.10, "-", 1.0, 1.5, "paper's sensitivity table (nominal 1.10; its App. B list says 1.15: "
+                      "docs/model.md)", "K_ind", "induced power factor")
     ground_effect_factor: float = _p(1.0, "-", 0.5, 1.0, "paper App. B", "f_G", "ground-effect factor on induced power")
-    blade_cd: float = _p(0.015, "-", 0.005, 0.03, "paper App. B", "c_d", "blade profile drag coefficient")
+    blade_cd: float = _p(0.00975, "-", 0.005, 0.03, "TM-86833 full-scale rotor hover test (the paper's App. B: "
+                         "0.015, no stall rise; docs/model.md)", "c_d", "blade profile drag coefficient below stall")
+    blade_cd_stall_rise: float = _p(0.0104, "-", 0.0, 0.05, "TM-86833 full-scale rotor hover test (0: the paper's "
+                                    "constant c_d; docs/model.md)", "c_d,s", "profile drag added at C_T/sigma 0.15")
+    blade_stall_width: float = _p(0.0235, "-", 0.005, 0.1, "TM-86833 full-scale rotor hover test (docs/model.md)",
+                                  "w_s", "C_T/sigma over which the added profile drag grows e-fold")
     eta_p: float = _p(0.95, "-", 0.8, 1.0, "paper App. B", "eta_p", "power (transmission) efficiency")
     ct_min_over_sigma: float = _p(0.0001, "-", 0.0, 0.05, "paper App. B", "C_Tmin/sigma", "lowest thrust coefficient")
     ct_max_over_sigma: float = _p(0.17, "-", 0.1, 0.2, "paper App. B", "C_Tmax/sigma", "highest thrust coefficient")

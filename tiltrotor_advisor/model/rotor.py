@@ -25,6 +25,7 @@ POLISH_STEPS = 3  # from a converged root (expansion.py): gradient to 2e-10, Hes
 VORTEX_RING_BLEND_WIDTH = 0.02  # in the boundary function (2 Uc + 3)^2 + Ut^2 - 1
 THRUST_FLOOR_LB = 1.0  # keeps v_h real while a solver tries a non-positive thrust
 ADVANCE_RATIO_COEFFICIENT = 4.7  # eq. (20)
+STALL_REFERENCE_LOADING = 0.15  # C_T/sigma at which blade_cd_stall_rise is added (blade_drag_coefficient)
 
 
 def momentum_residual(v, climb_ratio, tangential_ratio):
@@ -101,6 +102,18 @@ class RotorState:
     profile_power: object  # the blade-drag term
 
 
+def blade_drag_coefficient(thrust_coefficient, params):
+    """The blade profile drag coefficient c_d of eq. (20) at a blade loading C_T/sigma.
+
+    The paper's c_d is a constant; the full-scale XV-15 rotor in hover (TM-86833) needs more power at high
+    blade loading than a constant c_d gives (stall spreading over the blade): c_d = c_d0 + c_d,s exp((C_T/sigma -
+    0.15) / w_s), fitted to that test with K_ind = 1.10 (docs/model.md).  blade_cd_stall_rise = 0 gives the paper's.
+    """
+    loading = thrust_coefficient / params.solidity
+    return params.blade_cd + params.blade_cd_stall_rise * ca.exp((loading - STALL_REFERENCE_LOADING)
+                                                                 / params.blade_stall_width)
+
+
 def thrust_coefficient(thrust, rotor_speed, params):
     """C_T of one rotor, eq. (21): at the current rotor speed, so its limits (32) are limits on T / Omega^2."""
     return thrust / (params.air_density * params.disc_area_ft2 * (rotor_speed * params.rotor_radius_ft) ** 2)
@@ -133,7 +146,7 @@ def rotor_state(u, w, q, thrust, cyclic, nacelle, rotor_speed, params, induced_r
     ct = thrust_coefficient(thrust, rotor_speed, params)  # (21)
     mu = tangential / tip_speed  # (22)
     momentum = ct * ca.sqrt(positive_thrust / (rho * area * tip_speed ** 2) / 2.0)
-    profile = params.solidity * params.blade_cd * (1.0 + ADVANCE_RATIO_COEFFICIENT * mu * mu) / 8.0
+    profile = params.solidity * blade_drag_coefficient(ct, params) * (1.0 + ADVANCE_RATIO_COEFFICIENT * mu * mu) / 8.0
     induced = params.k_ind * params.ground_effect_factor * v
     cp = momentum * (induced + uc) + profile  # (20)
     scale = (2.0 / params.eta_p) * rho * area * tip_speed ** 3

@@ -30,19 +30,40 @@ def blend(start, target, fraction: float):
     return replace(target, **values)
 
 
+def _profile_starts(opt, problem, initial, params, governor, rate_limit_scale) -> list:
+    """(start, solution, warm) from the profile guess, and for the RTO also from the hard flare's picture
+    (optimizer.RTO_FLARES): the RTO's local optimum depends on its start."""
+    solution, warm = opt.solve(initial, params, governor, rate_limit_scale, check=False)
+    attempts = [("profile guess", solution, warm)]
+    if problem == "rto":
+        initial_bar = opt.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"]
+        solution, warm = opt.solve(initial, params, governor, rate_limit_scale, check=False,
+                                   guess=opt.default_guess(initial_bar[:AUGMENTED], flare="hard"))
+        attempts.append(("profile guess, hard flare", solution, warm))
+    return attempts
+
+
+def _shortest(attempts):
+    """The optimal attempt with the shortest runway, else the first."""
+    optimal = [a for a in attempts if a[1].status == "optimal"]
+    return min(optimal, key=lambda a: a[1].runway_ft) if optimal else attempts[0]
+
+
 @lru_cache(maxsize=None)
 def _reference(problem: str, governor: str, nodes: int, transcription: str):
-    """The nominal case solved from the profile guess: the neighbour every other case can start from."""
+    """The nominal case solved from the profile guesses: the neighbour every other case can start from."""
     procedure, params = TakeoffProcedure(), Parameters()
     opt = optimizer(problem, transcription, nodes - 1)
-    solution, warm = opt.solve(initial_condition(procedure, params), params, governor, 1.0, check=False)
+    _, solution, warm = _shortest(_profile_starts(opt, problem, initial_condition(procedure, params), params,
+                                                  governor, 1.0))
     return solution.status, warm
 
 
 def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scale, nodes, transcription, initial,
                       check):
-    """Starts: the profile guess (on other than the default mesh: the default mesh's solution interpolated,
-    the profile guess only if that fails) and a continuation from the nominal case; the shorter optimum wins,
+    """Starts: the profile guess (the RTO: a gentle and a hard flare; on other than the default mesh: the
+    default mesh's solution interpolated, the profile guesses only if that fails) and a continuation from the
+    nominal case; the shortest optimum wins,
     and with ``check`` it alone is re-flown (resimulation.py).
 
     The RTO has several local optima (a flare that bleeds the speed, or a
@@ -52,15 +73,15 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
     attempts = []
     if nodes != DEFAULT_NODES:  # the same case on the default mesh, interpolated onto this one
         coarse = optimizer(problem, transcription, DEFAULT_NODES - 1)
-        coarse_solution, coarse_warm = coarse.solve(initial, params, governor, rate_limit_scale, check=False)
+        _, coarse_solution, coarse_warm = _shortest(_profile_starts(coarse, problem, initial, params, governor,
+                                                                    rate_limit_scale))
         if coarse_solution.status == "optimal":
             initial_bar = coarse.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"]
             guess = opt.guess_from(coarse, coarse_warm["x"], initial_bar[:AUGMENTED])
             fine, fine_warm = opt.solve(initial, params, governor, rate_limit_scale, guess=guess, check=False)
             attempts.append((f"the {DEFAULT_NODES}-node solution interpolated", fine, fine_warm))
-    if not attempts or attempts[0][1].status != "optimal":  # the profile guess, unless the mesh start worked
-        solution, warm = opt.solve(initial, params, governor, rate_limit_scale, check=False)
-        attempts.append(("profile guess", solution, warm))
+    if not attempts or attempts[0][1].status != "optimal":  # the profile guesses, unless the mesh start worked
+        attempts += _profile_starts(opt, problem, initial, params, governor, rate_limit_scale)
     is_nominal = procedure == TakeoffProcedure() and params == Parameters() and rate_limit_scale == 1.0
     status, reference_warm = ("nominal", None) if is_nominal else _reference(problem, governor, nodes,
                                                                              transcription)
@@ -77,8 +98,7 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
                 break
         if step.status == "optimal":
             attempts.append(("continuation from the nominal case", step, warm_step))
-    optimal = [a for a in attempts if a[1].status == "optimal"]
-    chosen = min(optimal, key=lambda a: a[1].runway_ft) if optimal else attempts[0]
+    chosen = _shortest(attempts)
     if check:
         parameters = opt.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"]
         opt.check(chosen[1], chosen[2]["x"], parameters)

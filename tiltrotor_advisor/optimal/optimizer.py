@@ -32,6 +32,9 @@ from .resimulation import resimulate
 from .transcription import make_transcription
 
 FINAL_TIME_RANGE_S = (0.5, 40.0)
+# the RTO's profile guesses: (final time s, pitch-up amplitude deg) of a gentle and a hard flare; the case
+# runner starts from both (case.py), because which local optimum the RTO ends in depends on the start
+RTO_FLARES = {"gentle": (5.0, 25.0), "hard": (6.0, 35.0)}
 # How far IPOPT moves a warm start off its active bounds.  A neighbour's solution sits on them, and a
 # tighter push (1e-9) made the first steps too short to use: 12-16 instead of 10-11 iterations for a
 # 100 lb weight change, 33-69 instead of 13-15 for 500 lb (docs/benchmarks.md).
@@ -168,18 +171,20 @@ class TakeoffOptimizer:
         return np.concatenate(lows), np.concatenate(highs), np.concatenate(g_low), np.concatenate(g_high)
 
     # --- guess -------------------------------------------------------------
-    def default_guess(self, initial_bar: np.ndarray) -> np.ndarray:
+    def default_guess(self, initial_bar: np.ndarray, flare: str = "gentle") -> np.ndarray:
         """A pilot's picture of the manoeuvre, as smooth profiles in the fraction s of t_f.
 
         CTO: accelerate in a shallow climb to 35 ft with the nacelle coming
-        down 10 deg.  RTO: a flare, pitching up to about 25 deg half-way to
-        bleed the speed, nacelle going aft to 90 deg, touching down slowly; the
-        rotor first stores energy (speed up) and then spends it (speed down).
+        down 10 deg.  RTO: a flare, pitching up half-way to bleed the speed,
+        nacelle going aft to 90 deg, touching down slowly; the rotor first
+        stores energy (speed up) and then spends it (speed down).  ``flare``
+        (RTO only, RTO_FLARES): "gentle", 25 deg of pitch-up in 5 s, or "hard",
+        35 deg in 6 s (to about the 40 deg limit).
         """
         y0 = initial_bar * SCALE
         continued = self.problem == "cto"
-
-        t_f, final_speed = (6.0, y0[1] + 15.0) if continued else (5.0, 15.0)
+        flare_time_s, flare_pitch_deg = RTO_FLARES[flare]
+        t_f, final_speed = (6.0, y0[1] + 15.0) if continued else (flare_time_s, 15.0)
 
         def profile(s):
             s = np.asarray(s, dtype=float)
@@ -193,7 +198,7 @@ class TakeoffOptimizer:
                 y[5] = y0[5] + (40.0 - y0[5]) * s ** 2
                 y[9] = y0[9] - math.radians(10) * s
             else:
-                y[2] = y0[2] * (1 - s) + math.radians(5) * s + math.radians(25) * np.sin(np.pi * s)
+                y[2] = y0[2] * (1 - s) + math.radians(5) * s + math.radians(flare_pitch_deg) * np.sin(np.pi * s)
                 y[4] = y0[4] * (1 + 0.08 * np.sin(np.pi * np.minimum(2 * s, 1.0)) - 0.2 * np.maximum(2 * s - 1, 0))
                 y[5] = y0[5] * (1 - s ** 2)
                 y[9] = y0[9] + (math.radians(90) - y0[9]) * s
