@@ -133,6 +133,10 @@ def test_the_validated_figures_of_this_model(result):
     at_6183 = _row(result, "hover_weight", "OGE hover weight at take-off power", "6183 ft")
     assert at_6183["data"] == 13554.0 and at_6183["model"] == pytest.approx(13974.7, abs=5.0)
     assert math.isnan(_row(result, "hover_weight", "OGE hover weight at take-off power", "229 ft")["model"])
+    # fig. 5.1.2, 95 F at every altitude (+-100 lb): 510-589 lb heavier at 229-6,000 ft, the rows above 10,000 lb
+    hot = _row(result, "hover_weight", "OGE hover weight at take-off power, 95 F", "2000 ft")
+    assert hot["data"] == 12445.0 and hot["uncertainty"] == 100.0 and hot["model"] == pytest.approx(12954.6, abs=5.0)
+    assert result["comparisons"]["hover_weight"]["count"] == 10
     assert any("flap 40" in note for note in result["notes"])  # said plainly
     for name, entry in result["comparisons"].items():
         assert all(math.isfinite(r["data"]) for r in entry["rows"])

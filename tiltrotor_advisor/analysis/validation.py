@@ -3,24 +3,26 @@
 The data are the package's copy of ``data/xv15/validation/`` (its README: sources, conditions, what is
 unknown).  Each comparison is a list of Rows: a quantity at a condition, the model's value, the data's,
 their difference and the data's uncertainty; ``within`` says whether the difference is inside the target
-(or the uncertainty where the issue sets no target).  So far (first part of issue 17):
+(or the uncertainty where the issue sets no target).  The comparisons:
 
 * ``gtrs_trim``: level helicopter-mode trim (nacelle 90) at 13,000 lb, sea-level density, 589 rpm, against
   the GTRS rows of Kleinhesselink's Table C-1 at 20-100 kt: pitch attitude (target 1 deg), thrust per rotor
   (target 3 %) and longitudinal stick (GTRS stick minus its 4.8 in neutral; no target: the two stick
-  gearings are not known to be the same).  GTRS flies flap 40; this model has the flap-20 wing tables
-  only, so its wing is the flap-20 wing: said in every report.
+  gearings are not known to be the same).  GTRS flies flap 40; this model's wing fits are of the flap-20
+  tables only, so its wing is the flap-20 wing: said in every report.
 * ``gtrs_loads``: the same trims against the CR-166537 printouts at 40-100 kt: wing lift and drag and the
   airframe drag (fuselage + wing + tail here; GTRS also counts the pylons and engine thrust), printed
   precision only, so the "uncertainty" is that precision and the differences are judged against 10 %.
+* ``gtrs_components``: the fuselage, wing and tail at GTRS's own printed states, and the wing from the
+  shipped flap-40 table (validation_components.py): the tables apart from the trim.
 * ``hover_rotor``: the isolated rotor's hover power coefficient against the TM-86833 full-scale test
   (``compare_hover_rotor``), judged against the test fit's stated +-0.0001 in C_P/sigma.
 * ``flight_power``: level-flight power over hover power against the TM-84222 flight points, nacelle 90, 60,
   30 and 0 with flap 20 (``compare_flight_power``), judged against digitisation plus the data's scatter;
 * ``flight_trim``: trim pitch against Yan et al. 2023's flight-test markers at nacelle 90, 60 and 30
   (``compare_flight_trim``), judged against their stated +-1.5 deg;
-* ``hover_weight``: the heaviest OGE hover at take-off power against TM X-62407's standard-day chart
-  (``compare_hover_weight``), judged against its stated +-60 lb.
+* ``hover_weight``: the heaviest OGE hover at take-off power against TM X-62407's standard-day and 95 F
+  charts (``compare_hover_weight``), judged against their stated +-60 and +-100 lb.
 """
 
 from __future__ import annotations
@@ -181,41 +183,50 @@ def _interpolated(x: float, points: list[tuple[float, float]]) -> float:
     return float(np.interp(x, xs, ys))
 
 
+HOT_DAY_C = 35.0  # TM X-62407 fig. 5.1.2: 95 F at every altitude
+AMBIENTS = {"standard_day": ("", None), "95F": (", 95 F", HOT_DAY_C)}  # quantity suffix, temperature (C)
+
+
 def compare_hover_weight(params: Parameters | None = None) -> list[Row]:
     """The heaviest out-of-ground-effect hover (this model's ground-effect factor is 1) at take-off power
-    against TM X-62407 fig. 5.1.1 (standard day, +-60 lb stated): the weight at which the model's rotor power
-    in hover (its power required times eta_p) is the chart's rotor shaft power available of both engines (fig.
-    6.2.2, interpolated in altitude), at the chart's 565 rpm and the day's density.  The chart assumed 7 %
-    download; this model's own download stands.  Rows whose weight is outside this model's 10,000-16,000 lb
-    are left out.  The chart's weights are power-limited; at 565 rpm this model's rotor reaches the paper's
-    C_T/sigma limit of 0.17 (a path constraint of the takeoff problems, eq. 32) before its power does at
-    every altitude of the chart, so the limit is lifted to HOVER_CT_LIMIT (the rotor test of TM-86833 went to
-    0.18) and the weight compared is where the power runs out; NaN where it is outside the weight range."""
+    against TM X-62407 figs. 5.1.1 (standard day, +-60 lb stated) and 5.1.2 (95 F at every altitude, +-100 lb):
+    the weight at which the model's rotor power in hover (its power required times eta_p) is the chart's rotor
+    shaft power available of both engines (fig. 6.2.2 for the same day, interpolated in altitude), at the
+    chart's 565 rpm and the day's density.  The chart assumed 7 % download; this model's own download stands.
+    Rows whose weight is outside this model's 10,000-16,000 lb, or whose altitude is past the end of the day's
+    power curve, are left out.  The chart's weights are power-limited; at 565 rpm this model's rotor reaches
+    the paper's C_T/sigma limit of 0.17 (a path constraint of the takeoff problems, eq. 32) before its power
+    does at every standard-day altitude of the chart, so the limit is lifted to HOVER_CT_LIMIT (the rotor test
+    of TM-86833 went to 0.18) and the weight compared is where the power runs out; NaN where it is outside the
+    weight range."""
     from scipy.optimize import brentq
     from ..model.atmosphere import density_ratio
     params = (params or Parameters()).with_values(rotor_speed_rad_s=TMX_ROTOR_SPEED_RAD_S,
                                                   ct_max_over_sigma=HOVER_CT_LIMIT)
     low, high = Parameters.info("weight_lb")["range"]
-    available = [(float(e["pressure_altitude_ft"]), float(e["rotor_shaft_hp_available_per_engine"]))
-                 for e in read_csv("tmx62407_power_available_per_engine.csv") if e["ambient"] == "standard_day"]
+    power_rows = read_csv("tmx62407_power_available_per_engine.csv")
     rows = []
-    for entry in read_csv("tmx62407_oge_hover_gross_weight.csv"):
-        weight, altitude = float(entry["oge_hover_gross_weight_lb"]), float(entry["pressure_altitude_ft"])
-        if entry["ambient"] != "standard_day" or not low <= weight <= high:
-            continue
-        at = params.with_values(air_density=params.air_density * density_ratio(altitude))
-        rotor_power_hp = 2.0 * _interpolated(altitude, available)
+    for ambient, (suffix, temperature_c) in AMBIENTS.items():
+        available = [(float(e["pressure_altitude_ft"]), float(e["rotor_shaft_hp_available_per_engine"]))
+                     for e in power_rows if e["ambient"] == ambient]
+        top = max(altitude for altitude, _ in available)
+        for entry in read_csv("tmx62407_oge_hover_gross_weight.csv"):
+            weight, altitude = float(entry["oge_hover_gross_weight_lb"]), float(entry["pressure_altitude_ft"])
+            if entry["ambient"] != ambient or not low <= weight <= high or altitude > top:
+                continue
+            at = params.with_values(air_density=params.air_density * density_ratio(altitude, temperature_c))
+            rotor_power_hp = 2.0 * _interpolated(altitude, available)
 
-        def excess(trial_lb):
-            """Rotor power needed minus available; a weight past even the lifted thrust-coefficient limit
-            cannot hover at this rpm, as if it needed unbounded power."""
-            power_hp = _power_hp(0.0, 90.0, at.with_values(weight_lb=trial_lb))
-            return power_hp * at.eta_p - rotor_power_hp if math.isfinite(power_hp) else 1e6
+            def excess(trial_lb, at=at, rotor_power_hp=rotor_power_hp):
+                """Rotor power needed minus available; a weight past even the lifted thrust-coefficient limit
+                cannot hover at this rpm, as if it needed unbounded power."""
+                power_hp = _power_hp(0.0, 90.0, at.with_values(weight_lb=trial_lb))
+                return power_hp * at.eta_p - rotor_power_hp if math.isfinite(power_hp) else 1e6
 
-        model = brentq(excess, low, high, xtol=1.0) if excess(low) < 0.0 < excess(high) else math.nan
-        uncertainty = float(entry["weight_uncertainty_lb"])
-        rows.append(Row("hover_weight", "OGE hover weight at take-off power", f"{altitude:g} ft", "lb", model, weight,
-                        uncertainty, uncertainty, altitude, "pressure altitude (ft)"))
+            model = brentq(excess, low, high, xtol=1.0) if excess(low) < 0.0 < excess(high) else math.nan
+            uncertainty = float(entry["weight_uncertainty_lb"])
+            rows.append(Row("hover_weight", "OGE hover weight at take-off power" + suffix, f"{altitude:g} ft", "lb",
+                            model, weight, uncertainty, uncertainty, altitude, "pressure altitude (ft)"))
     return rows
 
 

@@ -26,8 +26,8 @@ FLAP_NOTE = ("GTRS trims at flap 40 / flaperon 25; this model's wing fits are of
              "also reads the shipped flap-40 table at GTRS's own state")
 
 NOT_COMPARED = ("not compared: Yan 2023's stick, collective and power (their 0-100 % stick reference, the radius of "
-                "their collective and whether their power is shaft or engine power are unknown); the 95 F hover "
-                "weights; airplane mode with flaps up (TM-84222, Yan 2023: flap-20 wing only here)")
+                "their collective and whether their power is shaft or engine power are unknown); airplane mode "
+                "with flaps up (TM-84222, Yan 2023: flap-20 wing only here)")
 
 
 @dataclass(frozen=True)
