@@ -1,11 +1,11 @@
 """Which local optimum the RTO finds, by start, for a set of model parameters (issue 17, docs/model.md).
 
 Run: .venv/bin/python bench/rto_starts.py [--set NAME=VALUE ...]
-e.g. --set blade_cd=0.00975 blade_cd_stall_rise=0.0104 (the profile drag fitted to the TM-86833 rotor test).
+e.g. --set blade_cd=0.015 blade_cd_stall_rise=0 (the paper's constant profile drag, the default before issue 17).
 
-For 13,000, 14,000 and 15,000 lb, governor off and on, the RTO is solved three ways: from the profile guess
-alone; by the case runner (the profile guess and a continuation from the nominal case, the shorter wins,
-as `tiltrotor solve` and the studies do); and by a continuation in weight from the 15,000 lb answer in
+For 13,000, 14,000 and 15,000 lb, governor off and on, the RTO is solved three ways: from the (gentle-flare)
+profile guess alone; by the case runner (both flares and a continuation from the nominal case, the shortest
+wins, as `tiltrotor solve` and the studies do); and by a continuation in weight from the 15,000 lb answer in
 250 lb steps.  A runway that differs by hundreds of feet between the starts is another local optimum (a
 flare that bleeds the speed and lands slowly, or a dive that lands fast and brakes long); the touchdown
 speed tells which.

@@ -279,8 +279,8 @@ def figure(result: dict, path: Path) -> Path:
     quantities = [(name, q) for name, entry in result["comparisons"].items()
                   for q in dict.fromkeys(r["quantity"] for r in entry["rows"])]
     columns = min(FIGURE_COLUMNS, len(quantities))
-    rows = math.ceil(len(quantities) / columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(4 * columns, 3.2 * rows), squeeze=False)
+    grid_rows = math.ceil(len(quantities) / columns)
+    fig, axes = plt.subplots(grid_rows, columns, figsize=(4 * columns, 3.2 * grid_rows), squeeze=False)
     for axis, (name, quantity) in zip(axes.ravel(), quantities):
         rows = [r for r in result["comparisons"][name]["rows"] if r["quantity"] == quantity]
         xs = [r["x"] for r in rows]

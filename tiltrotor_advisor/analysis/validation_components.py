@@ -24,8 +24,9 @@ PARTS_NOT_MODELLED = ("ENGINE_PYLONS", "VERTICAL_TAIL_TOTAL", "JET_THRUST_TOTAL"
 
 def _body_axes(lift, drag, flow_angle):
     """Body x (forward) and z (down) of a lift normal to and a drag along a flow at ``flow_angle`` (rad)."""
-    return (float(lift * math.sin(flow_angle) - drag * math.cos(flow_angle)),
-            float(-lift * math.cos(flow_angle) - drag * math.sin(flow_angle)))
+    from ..model.aerodynamics import lift_drag_components
+    z, x = lift_drag_components(lift, drag, math.cos(flow_angle), math.sin(flow_angle))
+    return float(x), float(z)
 
 
 def part_loads(state: dict, params: Parameters) -> dict:

@@ -19,8 +19,7 @@ PITCH_TARGET_DEG = 1.0
 THRUST_TARGET = 0.03  # of the data's thrust
 LOAD_TARGET = 0.10
 DATA_NAMES = {"gtrs_trim": "GTRS", "gtrs_loads": "GTRS", "gtrs_components": "GTRS", "hover_rotor": "TM-86833",
-              "flight_power": "TM-84222",
-              "flight_trim": "Yan 2023", "hover_weight": "TM X-62407"}
+              "flight_power": "TM-84222", "flight_trim": "Yan 2023", "hover_weight": "TM X-62407"}
 FLAP_NOTE = ("GTRS trims at flap 40 / flaperon 25; this model's wing fits are of the GTRS flap-20 / 12.5 tables "
              "only (the paper's configuration, docs/model.md), so its wing is the flap-20 wing; gtrs_components "
              "also reads the shipped flap-40 table at GTRS's own state")

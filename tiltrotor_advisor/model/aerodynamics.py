@@ -88,7 +88,7 @@ class Airframe:
     tail_drag: object
 
 
-def _lift_drag_components(lift, drag, cos_a, sin_a):
+def lift_drag_components(lift, drag, cos_a, sin_a):
     """Body z (down) and x (forward) components of lift normal and drag along the flow."""
     return -lift * cos_a - drag * sin_a, lift * sin_a - drag * cos_a
 
@@ -141,10 +141,10 @@ def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, params,
     (drag_coefficient_hs,) = evaluation.curves((coefficients.tail_drag,), incident.cos_angle, incident.sin_angle)
     drag_hs = q_hs * params.tail_area_ft2 * params.tail_drag_factor * drag_coefficient_hs
 
-    z_f, x_f = _lift_drag_components(lift_f, drag_f, fus.cos_angle, fus.sin_angle)
-    z_wfs, x_wfs = _lift_drag_components(lift_wfs, drag_wfs, wfs.cos_angle, wfs.sin_angle)
-    z_wss, x_wss = _lift_drag_components(lift_wss, drag_wss, wss.cos_angle, wss.sin_angle)
-    z_hs, x_hs = _lift_drag_components(lift_hs, drag_hs, tail.cos_angle, tail.sin_angle)
+    z_f, x_f = lift_drag_components(lift_f, drag_f, fus.cos_angle, fus.sin_angle)
+    z_wfs, x_wfs = lift_drag_components(lift_wfs, drag_wfs, wfs.cos_angle, wfs.sin_angle)
+    z_wss, x_wss = lift_drag_components(lift_wss, drag_wss, wss.cos_angle, wss.sin_angle)
+    z_hs, x_hs = lift_drag_components(lift_hs, drag_hs, tail.cos_angle, tail.sin_angle)
     force_z = z_f + z_wfs + z_wss + z_hs  # (A1)
     force_x = x_f + x_wfs + x_wss + x_hs  # (A2)
     # (A3): a force (X, Z) at l behind and h above the c.g. gives l Z - h X

@@ -36,9 +36,7 @@ def _profile_starts(opt, problem, initial, params, governor, rate_limit_scale) -
     solution, warm = opt.solve(initial, params, governor, rate_limit_scale, check=False)
     attempts = [("profile guess", solution, warm)]
     if problem == "rto":
-        initial_bar = opt.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"]
-        solution, warm = opt.solve(initial, params, governor, rate_limit_scale, check=False,
-                                   guess=opt.default_guess(initial_bar[:AUGMENTED], flare="hard"))
+        solution, warm = opt.solve(initial, params, governor, rate_limit_scale, check=False, flare="hard")
         attempts.append(("profile guess, hard flare", solution, warm))
     return attempts
 

@@ -229,29 +229,32 @@ class TakeoffOptimizer:
 
     # --- solve -------------------------------------------------------------
     def nlp_inputs(self, initial: InitialCondition, params: Parameters, governor: str = "off",
-                   rate_limit_scale: float = 1.0, with_guess: bool = True) -> dict:
-        """Parameter vector, bounds and (unless told not to) the profile guess: what any NLP solver needs."""
+                   rate_limit_scale: float = 1.0, with_guess: bool = True, flare: str = "gentle") -> dict:
+        """Parameter vector, bounds and (unless told not to) the profile guess, of the RTO's ``flare``
+        (RTO_FLARES): what any NLP solver needs."""
         initial_bar = augmented_initial(initial, params) / SCALE
         parameters = np.r_[initial_bar, initial.time_since_failure_s, initial.failure.power_before_failure_hp,
                            params.as_vector()]
         lbx, ubx, lbg, ubg = self.bounds(params, governor, rate_limit_scale)
         inputs = {"p": parameters, "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg}
         if with_guess:
-            inputs["x0"] = np.clip(self.default_guess(initial_bar), lbx, ubx)
+            inputs["x0"] = np.clip(self.default_guess(initial_bar, flare), lbx, ubx)
         return inputs
 
     def solve(self, initial: InitialCondition, params: Parameters, governor: str = "off",
               rate_limit_scale: float = 1.0, warm: dict | None = None, check: bool = True,
-              guess: np.ndarray | None = None, max_iterations: int | None = None) -> tuple[Solution, dict]:
+              guess: np.ndarray | None = None, max_iterations: int | None = None,
+              flare: str = "gentle") -> tuple[Solution, dict]:
         """Solve from ``initial``; ``warm`` is the second value of an earlier solve (primal and dual),
-        ``guess`` a primal starting point (e.g. ``guess_from`` another mesh) instead of the profile guess.
+        ``guess`` a primal starting point (e.g. ``guess_from`` another mesh) instead of the profile guess,
+        ``flare`` which of the RTO's profile guesses (RTO_FLARES) starts it otherwise.
         ``max_iterations`` caps IPOPT's iterations (a capped solve that stops early reports ``failed``).
 
         With ``check`` the optimal controls are re-flown by an adaptive integrator (resimulation.py).
         """
         check_governor(governor)
         arguments = self.nlp_inputs(initial, params, governor, rate_limit_scale,
-                                    with_guess=warm is None and guess is None)
+                                    with_guess=warm is None and guess is None, flare=flare)
         parameters = arguments["p"]
         if guess is not None and warm is None:
             arguments["x0"] = np.clip(guess, arguments["lbx"], arguments["ubx"])
