@@ -107,6 +107,13 @@ class TakeoffAdvisor:
         if current is None or answer.state_time_s >= current.state_time_s:
             self.answers[answer.problem] = answer
 
+    def act_on(self, active) -> None:
+        """The failure response's answer (failure_response.ActiveReference): when its re-plan changed the action,
+        the advice says the new action and why from now on."""
+        if active.changed_action and self.failure_advice is not None:
+            self.failure_advice = replace(self.failure_advice, action=active.action, reason=active.reason,
+                                          reason_detail=active.detail)
+
     def failure_aircraft(self) -> Aircraft:
         """What the re-plan after the failure assumes: the estimate as it stood at the failure."""
         return self.aircraft()
