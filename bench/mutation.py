@@ -1,4 +1,5 @@
-"""Mutation testing of the model and optimal-control core with cosmic-ray: how many mutants the tests kill.
+"""Mutation testing with cosmic-ray (the model and optimal-control core; the advisory's safety logic and the
+message authentication): how many mutants the tests kill.
 
 Run: make mutation                  (all groups, two at a time; hours: see docs/testing.md)
      .venv/bin/python bench/mutation.py [--groups model optimal rule] [--jobs 2] [--out bench/mutation_results.json]
@@ -60,6 +61,24 @@ GROUPS = {
                   "test/test_decision_point.py::test_failures_above_the_screen_height_do_not_count",
                   "test/test_decision_rule.py"],
         "timeout_s": 120.0,
+    },
+    # issue 23: the safety logic of the advisory and the message authentication
+    "advisory": {
+        "modules": ["advisory/choice.py", "advisory/advice.py", "advisory/input_guard.py",
+                    "advisory/failure_response.py", "advisory/lockstep.py", "advisory/wind.py"],
+        "tests": ["test/test_choice.py", "test/test_input_guard.py", "test/test_failure_response.py",
+                  "test/test_wind.py", "test/test_advice_from_state.py", "test/test_closed_loop.py"],
+        "timeout_s": 600.0,
+    },
+    "performance": {
+        "modules": ["advisory/performance.py"],
+        "tests": ["test/test_performance.py"],
+        "timeout_s": 600.0,
+    },
+    "security": {
+        "modules": ["security/authentication.py", "security/keys.py"],
+        "tests": ["test/test_authentication.py"],
+        "timeout_s": 60.0,
     },
 }
 # The operators: each arithmetic operator, comparison and unary minus gets the one replacement a slip of the

@@ -12,6 +12,10 @@ import ros_latency
 import advisor_core_speed
 import whatif_speed
 import campaign_safety
+import liftoff_envelope
+import campaign_through_nodes
+import campaign_seeds
+import real_time_load
 import charts_speed
 
 
@@ -25,6 +29,10 @@ def main() -> None:
     results["ros_latency"] = ros_latency.main()
     results["whatif_speed"] = whatif_speed.main()
     results["campaign_safety"] = campaign_safety.main()
+    results["liftoff_envelope"] = liftoff_envelope.main()
+    results["campaign_through_nodes"] = campaign_through_nodes.main()
+    results["campaign_seeds"] = campaign_seeds.main()
+    results["real_time_load"] = real_time_load.main()
     results["charts_speed"] = charts_speed.main()
     Path(__file__).with_name("results.json").write_text(json.dumps(results, indent=2, default=str))
     print("wrote bench/results.json")

@@ -30,6 +30,8 @@ tiltrotor_simulator:
     wait_for_subscribers: 1         # and for this many subscribers of the state topic
     hold_after_done_s: 0.5
     exit_when_done: true
+    lockstep: false                 # simulated time: publish /clock, wait for the advisory of each state
+    lockstep_wait_s: 30.0           # lockstep: the longest (wall clock) to wait for an advisory
     auth_key_file: ""               # the key the advisor has: sign states, verify advisories and references
     state_topic: "/tiltrotor/state"
     advisory_topic: "/tiltrotor/advisory"

@@ -41,10 +41,10 @@ TOLERANCES = {
                            "operations, while another local optimum moves it by a foot or more"),
     "decision": (0.0, 0.01, "each point as for optimal (warm re-solves to IPOPT tol 1e-7: the runway to about "
                             "2e-5 ft); the TDP is an analysed point, so its distance is exact to the kinematics"),
-    "demo": (0.0, 0.5, "the closed loop over DDS at real-time factor 4: the re-plan from the detected failure "
-                       "state is warm-started (IPOPT tol 1e-7); the flown runway is the RK4 simulation at 50 Hz, "
-                       "x at the first 20 ms step past 35 ft interpolated; 0.5 ft allows for the re-planned "
-                       "reference differing in its last digits"),
+    "demo": (0.0, 0.01, "the closed loop over DDS in lockstep (simulated time, --lockstep): each what-if and the "
+                        "re-plan is used at its fixed simulated latency, so the flight is what is computed, not "
+                        "when; the re-plan and what-ifs to IPOPT tol 1e-7, the flown runway the RK4 simulation at "
+                        "50 Hz: the same to the last digits idle and beside two CPU-bound processes (issue 23)"),
 }
 
 # the states (w, u, theta, q, Omega, h, x) and controls (T per rotor lb, s in, i_n rad) where the equations
@@ -218,10 +218,14 @@ def demo_answers(result: dict) -> dict:
 
 def demo_command(bag_folder: Path, out: Path, *options: str) -> list[str]:
     return [sys.executable, "-m", "tiltrotor_advisor.cli", "demo", "--bag-folder", str(bag_folder), "--out",
-            str(out), "--real-time-factor", "4", "--json", *options]
+            str(out), "--lockstep", "--real-time-factor", "10", "--json", *options]
 
 
-DEMO_RUNS = {"failure_at_10ft": (), "failure_on_the_ground_roll_at_150ft": ("--failure-distance", "150")}
+DEMO_RUNS = {"failure_at_10ft": (), "failure_on_the_ground_roll_at_150ft": ("--failure-distance", "150"),
+             # the aircraft differs from what the advisor was told (test_off_nominal_demo.py)
+             "heavier_15000lb_failure_at_10ft": ("--actual", "weight_lb=15000"),
+             "slower_0.15g_failure_on_the_ground_at_320ft": ("--actual", "acceleration_g=0.15",
+                                                              "--failure-distance", "320")}
 
 
 def demo() -> dict:

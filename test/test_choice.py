@@ -60,3 +60,16 @@ def test_never_an_action_that_does_not_fit_when_the_other_does(procedural, cto, 
         assert options[choice.action].possible
     if options[procedural].fits(available):
         assert choice.action == procedural
+
+
+def test_a_fit_by_the_plans_figure_for_another_aircraft_gives_way_to_a_certain_one():
+    """Issue 23: 1,500 lb heavier, a failure just after lift-off, the CTO from the nominal plan (687 ft, the
+    aircraft needs 1,655) and the RTO from the actual aircraft (725 ft): REJECT, saying why."""
+    choice = choose("continue", Option(687.0, uncertain=True), Option(725.0), RUNWAY)
+    assert (choice.action, choice.reason) == ("reject", "procedure_uncertain")
+    assert "another aircraft" in choice.detail and "725" in choice.detail
+    # the other uncertain too, or not fitting: the procedure's action stands
+    assert choose("continue", Option(687.0, uncertain=True), Option(725.0, uncertain=True), RUNWAY).reason == \
+        "procedure"
+    assert choose("continue", Option(687.0, uncertain=True), Option(1200.0), RUNWAY).action == "continue"
+    assert choose("continue", Option(687.0), Option(725.0), RUNWAY).reason == "procedure"  # certain: as before

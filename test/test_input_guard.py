@@ -131,3 +131,19 @@ def test_a_duplicate_and_a_source_standing_still():
     assert guard.check(state(0.0, 7)).usable
     assert guard.check(state(0.0, 7)).issue == "duplicate"
     assert guard.check(state(0.0, 8)).usable  # the same time, a new message: standing at brake release
+
+
+def test_a_state_that_brings_news_is_never_too_frequent_nor_the_hold_after_it():
+    """The simulator ends a takeoff at the event inside a 20 ms step: the stop 1 ms after the last tick, then that
+    state again while it holds.  `tiltrotor demo --failure-height none --actual acceleration_g=0.1815` had the
+    stop refused as TOO_FREQUENT and then every hold state with it (issue 23)."""
+    guard = InputGuard(keyed=False, min_step_s=0.005)
+
+    def at(time_s, sequence, phase, engines=(0, 0)):
+        return StateInput(time_s, dict(NOMINAL), 0, phase, engines, True, sequence)
+
+    assert guard.check(at(10.00, 1, "climb")).usable
+    assert guard.check(at(10.001, 2, "climb")).issue == "too_frequent"  # nothing new, too soon
+    assert guard.check(at(10.002, 3, "climb_out")).usable  # the event: a new phase
+    assert [guard.check(at(10.002, 4 + i, "climb_out")).issue for i in range(3)] == ["none"] * 3  # the hold
+    assert guard.check(at(10.003, 8, "climb_out", (0, 1))).usable  # an engine's status changed: news too

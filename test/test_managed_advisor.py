@@ -16,7 +16,7 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
-from tiltrotor_advisor.nodes.harness import Collector, private_environment, start_node, stop_process
+from tiltrotor_advisor.nodes.harness import Collector, private_environment, repeats_the_last, start_node, stop_process
 from tiltrotor_advisor.nodes.qos import LATCHED, STREAM
 from test_advisor_node import ground_state
 
@@ -73,7 +73,7 @@ def answer(collector, message) -> Advisory | None:
     collector.publish(STATE, message)
     try:
         return collector.wait_for(ADVISORY, lambda m: m.state_time_s == message.time_s
-                                  and m.status != Advisory.STATUS_STALE, after=n, timeout_s=1.0)
+                                  and not repeats_the_last(m), after=n, timeout_s=1.0)
     except AssertionError:
         return None
 
@@ -81,7 +81,7 @@ def answer(collector, message) -> Advisory | None:
 def test_the_lifecycle_through_its_services(ros):
     environment, folder = ros
     log = folder / "managed.log"
-    process = start_node("advisor", {"autostart": False}, log, environment)
+    process = start_node("advisor", {"autostart": False, "stale_timeout_s": 5.0}, log, environment)
     collector = Collector("test_managed", {ADVISORY: (Advisory, STREAM),
                                            "/tiltrotor/reference/cto": (ReferenceTrajectory, LATCHED),
                                            f"{NODE}/transition_event": (TransitionEvent, 10)},
@@ -136,7 +136,7 @@ def test_the_lifecycle_through_its_services(ros):
 def test_a_weight_change_re_plans_on_the_ground_and_is_refused_during_the_roll(ros):
     environment, folder = ros
     log = folder / "reconfigured.log"
-    process = start_node("advisor", {}, log, environment)
+    process = start_node("advisor", {"stale_timeout_s": 5.0}, log, environment)  # not about staleness
     collector = Collector("test_reconfigured", {ADVISORY: (Advisory, STREAM)}, {STATE: (AircraftState, STREAM)})
     clock = [0.0]
 

@@ -23,7 +23,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
 import spec
-from tiltrotor_advisor.nodes.harness import Collector, private_environment, start_node, stop_process
+from tiltrotor_advisor.nodes.harness import (Collector, advised, private_environment, repeats_the_last, start_node,
+                                             stop_process)
 from tiltrotor_advisor.nodes.qos import LATCHED, STREAM
 from test_advisor_node import ground_state
 
@@ -74,7 +75,10 @@ class Advisor:
         self.key = key
         if key is not None:
             parameters["auth_key_file"] = str(write_key_file(folder / f"{name}.key", key))
-        self.process = start_node("advisor", {"runway_available_ft": 1000.0, **parameters}, self.log, environment)
+        # staleness is test_advisor_node's and test_advisor_faults' subject: here a loaded machine must not turn
+        # an answer STALE (the advisor more than stale_timeout_s behind its input)
+        self.process = start_node("advisor", {"runway_available_ft": 1000.0, "stale_timeout_s": 5.0, **parameters},
+                                  self.log, environment)
         self.collector = Collector(f"test_{name}", TOPICS, {STATE: (AircraftState, STREAM)}, key=key)
         self.raw = {topic: [] for topic in RAW}
         for topic in RAW:
@@ -101,8 +105,8 @@ class Advisor:
         n = len(self.collector.received(ADVISORY))
         stamp = message.header.stamp.sec
         self.sent = self.collector.publish(STATE, data if data is not None else message, sign=sign and data is None)
-        return self.collector.wait_for(ADVISORY, lambda m: m.state_stamp.sec == stamp and m.status !=
-                                       Advisory.STATUS_STALE, after=n, timeout_s=timeout_s)  # a stale one repeats
+        return self.collector.wait_for(ADVISORY, lambda m: m.state_stamp.sec == stamp and not
+                                       repeats_the_last(m), after=n, timeout_s=timeout_s)
 
     def wait_ready(self):
         deadline = time.monotonic() + 300.0
@@ -215,7 +219,7 @@ def test_broken_input_without_a_key_gets_its_defined_answer(ros):
             time.sleep(0.002)
         last = advisor.collector.wait_for(ADVISORY, lambda m: m.state_stamp.sec == 1_000_000 + advisor.stamp, after=first)
         flood = [m for m in advisor.collector.received(ADVISORY)[first:]
-                 if m.state_stamp.sec in flooded and m.status != Advisory.STATUS_STALE]
+                 if m.state_stamp.sec in flooded and not repeats_the_last(m)]
         used = [m for m in flood if m.status == Advisory.STATUS_OK]
         assert last is not None and len(flood) == 500
         assert all(m.input_issue in (Advisory.INPUT_NONE, Advisory.INPUT_TOO_FREQUENT) for m in flood)
@@ -377,7 +381,7 @@ def test_ten_thousand_fuzzed_states_each_answered_never_ok_when_bad(keyed):
         deadline = time.monotonic() + 10.0
         while time.monotonic() < deadline:
             got = {m.state_stamp.sec: m for m in keyed.collector.received(ADVISORY)[first:]
-                   if m.state_stamp.sec in wanted and m.status != Advisory.STATUS_STALE}  # a stale one repeats
+                   if m.state_stamp.sec in wanted and not repeats_the_last(m)}  # a stale one repeats
             if len(got) == len(wanted):
                 break
             time.sleep(0.002)
@@ -386,14 +390,14 @@ def test_ten_thousand_fuzzed_states_each_answered_never_ok_when_bad(keyed):
     elapsed = time.monotonic() - started
     assert keyed.process.poll() is None, keyed.log.read_text()
     counted = [m for m in keyed.collector.received(ADVISORY)
-               if m.state_stamp.sec in answers and m.status != Advisory.STATUS_STALE]  # (a stale one repeats)
+               if m.state_stamp.sec in answers and not repeats_the_last(m)]  # (a stale one repeats)
     assert len(counted) == len(answers) == 10_000  # each answered exactly once
     ok_for_bad = [s for s in bad_stamps if answers[s].status == Advisory.STATUS_OK]
     assert not ok_for_bad, f"{len(ok_for_bad)} broken states answered OK"
     assert all(answers[s].status in (Advisory.STATUS_INPUT_REJECTED, Advisory.STATUS_INPUT_INVALID)
                and answers[s].input_issue != Advisory.INPUT_NONE for s in bad_stamps)
     assert len(bad_stamps) > 8_000 and len(genuine_stamps) > 50
-    assert all(answers[s].status == Advisory.STATUS_OK for s in genuine_stamps)
+    assert all(advised(answers[s]) for s in genuine_stamps)
     assert not keyed.collector.received("/tiltrotor/reference/active")  # no forged failure was believed
     print(f"10,000 fuzzed states in {elapsed:.1f} s")
 
@@ -403,11 +407,11 @@ def test_ten_thousand_fuzzed_states_each_answered_never_ok_when_bad(keyed):
         data = rng.randbytes(size)
         if size >= 4 and rng.random() < 0.7:
             data = b"\x00\x01\x00\x00" + data[4:]  # a valid CDR little-endian header, garbage after it
-        n = len([m for m in keyed.collector.received(ADVISORY) if m.status != Advisory.STATUS_STALE])
+        n = len([m for m in keyed.collector.received(ADVISORY) if not repeats_the_last(m)])
         keyed.collector.publish(STATE, data, sign=False)
         deadline = time.monotonic() + 5.0
         while time.monotonic() < deadline:
-            fresh = [m for m in keyed.collector.received(ADVISORY) if m.status != Advisory.STATUS_STALE][n:]
+            fresh = [m for m in keyed.collector.received(ADVISORY) if not repeats_the_last(m)][n:]
             if fresh:
                 break
             time.sleep(0.002)

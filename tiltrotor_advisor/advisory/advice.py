@@ -11,7 +11,9 @@ now need by each action, and so which action.
     speed, at the aircraft's acceleration (exact in this model: no optimisation);
   - ``whatif``: the latest what-if answer (whatif.py, solved from an actual state a moment ago, not older
     than WHATIF_MAX_AGE_S and in the same phase), carried to this state by the change of the plan's
-    estimate between the two states;
+    estimate between the two states; a ground CTO (lift off at once) also carries into the climb, and the
+    climb's RTO is solved from the lift-off ahead while still rolling, so the first seconds of the climb
+    have what-if answers too;
   - ``plan``: the precomputed plan indexed by the state (``plan_runway_now``): the runway still to go after a
     failure at this speed (ground roll) or height (climb), added to the actual distance.
 * The action: advisory/choice.py, from the procedure's action and the two runways.
@@ -101,10 +103,11 @@ class RunwayRequired:
     source: str  # one of RUNWAY_SOURCES
     status: str  # the what-if answer's status (optimal, infeasible, failed), or "" without one
     whatif_state_time_s: float  # the state the what-if answer was solved for (NaN: none used)
+    uncertain: bool = False  # a plan figure for an aircraft the monitor has found off-plan (choice.py)
 
     @property
     def option(self) -> Option:
-        return Option(self.runway_ft)
+        return Option(self.runway_ft, self.uncertain)
 
 
 def runway_required(problem: str, plan: DecisionPlan, flight: FlightState, aircraft: Aircraft,
@@ -112,10 +115,13 @@ def runway_required(problem: str, plan: DecisionPlan, flight: FlightState, aircr
     """The runway a failure now needs by ``problem`` (see the module docstring for the sources)."""
     if problem == RTO and flight.on_ground:
         return RunwayRequired(estimate_now[RTO], ANALYTIC, "optimal", math.nan)
-    fresh = (answer is not None and answer.on_ground == flight.on_ground
-             and 0.0 <= flight.time_s - answer.state_time_s <= WHATIF_MAX_AGE_S)
-    if not fresh:
-        return RunwayRequired(estimate_now[problem], PLAN, answer.status if answer is not None else "", math.nan)
+    # the same phase, or a ground CTO (lift off at once) carried into the climb just after lift-off
+    phase_matches = answer is not None and (answer.on_ground == flight.on_ground
+                                            or (problem == CTO and answer.on_ground and not flight.on_ground))
+    fresh = phase_matches and 0.0 <= flight.time_s - answer.state_time_s <= WHATIF_MAX_AGE_S
+    if not fresh:  # the plan's aircraft: uncertain for one the monitor has confidently found to differ
+        return RunwayRequired(estimate_now[problem], PLAN, answer.status if answer is not None else "", math.nan,
+                              uncertain=aircraft.uses_estimate)
     if not answer.possible:
         return RunwayRequired(math.nan, WHATIF, answer.status, answer.state_time_s)
     then = plan_runway_now(plan, answer.distance_ft, answer.height_ft, answer.speed_kn, answer.on_ground,

@@ -5,7 +5,9 @@ The procedure (the TDP, as a flight manual prints it) says continue or reject.  
 the aircraft as it is; the what-if answers (or, between them, the plan indexed by the state) can.  An action
 *fits* when it is possible and its runway required is within the runway available.  The rule, in order:
 
-1. the procedure's action fits: take it (PROCEDURE);
+1. the procedure's action fits: take it (PROCEDURE), unless its figure is uncertain (taken from the plan for
+   an aircraft the performance monitor has confidently found to differ from it) while the other action
+   fits by a figure that is not: then the other (PROCEDURE_UNCERTAIN);
 2. it does not and the other one does: take the other, saying why (PROCEDURE_NOT_POSSIBLE or
    PROCEDURE_OVERRUNS);
 3. neither fits: of those that are possible, the one with the smaller overrun (NEITHER_FITS); an action
@@ -22,9 +24,11 @@ from dataclasses import dataclass
 
 from ..takeoff.rules import CONTINUE, CTO, REJECT, RTO
 
-PROCEDURE, PROCEDURE_NOT_POSSIBLE, PROCEDURE_OVERRUNS, NEITHER_FITS, NONE_POSSIBLE = (
-    "procedure", "procedure_not_possible", "procedure_overruns", "neither_fits", "none_possible")
-REASONS = (PROCEDURE, PROCEDURE_NOT_POSSIBLE, PROCEDURE_OVERRUNS, NEITHER_FITS, NONE_POSSIBLE)  # Advisory.REASON_*
+PROCEDURE, PROCEDURE_NOT_POSSIBLE, PROCEDURE_OVERRUNS, NEITHER_FITS, NONE_POSSIBLE, PROCEDURE_UNCERTAIN = (
+    "procedure", "procedure_not_possible", "procedure_overruns", "neither_fits", "none_possible",
+    "procedure_uncertain")
+REASONS = (PROCEDURE, PROCEDURE_NOT_POSSIBLE, PROCEDURE_OVERRUNS, NEITHER_FITS, NONE_POSSIBLE,
+           PROCEDURE_UNCERTAIN)  # Advisory.REASON_*
 ACTION_OF = {CTO: CONTINUE, RTO: REJECT}
 
 
@@ -33,6 +37,7 @@ class Option:
     """One action's runway required for a failure now: NaN when it is not possible."""
 
     runway_required_ft: float
+    uncertain: bool = False  # from the plan for another aircraft than the one measured
 
     @property
     def possible(self) -> bool:
@@ -64,6 +69,12 @@ def choose(procedural_action: str, cto: Option, rto: Option, runway_available_ft
         return (f"{action.upper()} needs {option.runway_required_ft:.0f} ft" if option.possible
                 else f"{action.upper()} is not possible")
 
+    if (own.fits(runway_available_ft) and own.uncertain and alternative.fits(runway_available_ft)
+            and not alternative.uncertain):
+        return Choice(other, PROCEDURE_UNCERTAIN,
+                      f"the procedure says {procedural_action.upper()} and the plan says it needs "
+                      f"{own.runway_required_ft:.0f} ft, but for another aircraft than the one measured; "
+                      f"{said(other)} of {runway_available_ft:.0f} ft for this one")
     if own.fits(runway_available_ft):
         return Choice(procedural_action, PROCEDURE, f"{said(procedural_action)} of {runway_available_ft:.0f} ft, "
                                                     "as the procedure says")

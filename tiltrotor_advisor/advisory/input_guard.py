@@ -12,7 +12,9 @@ checks, in order (the first that fails is the answer):
 4. time: the same time and sequence as the previous state received is a DUPLICATE; earlier than it (or
    than the last state used) TIME_BACKWARDS; later than the previous by more than ``max_step_s`` TIME_JUMP;
    later than the last state used by less than ``min_step_s`` TOO_FREQUENT (a source at 10x the 50 Hz rate
-   is used at 200 Hz at most, the states between answered without advice).  The same time with a new
+   is used at 200 Hz at most, the states between answered without advice), unless its phase or an engine's
+   status differs from that state's: news is never too frequent (the simulator ends a takeoff at the event
+   inside a step, the screen height or the stop, possibly 1 ms after the last tick).  The same time with a new
    sequence is a source standing still (the simulator at brake release) and is used.  Backwards and jumps
    are judged against the previous state *received* (with a time in range), not the last *used*: one stray
    state (a time far ahead) costs it and the next state, never a lock-out of the genuine stream;
@@ -85,6 +87,7 @@ class InputGuard:
         self.counts = Counter()
         self.previous: tuple[float, int] | None = None  # (time_s, sequence) of the previous state received
         self.last_used_time_s: float | None = None
+        self.last_used_status: tuple | None = None  # (phase, engine codes) of the last state used
 
     def undecodable(self, size: int, error: str) -> Verdict:
         """Bytes on the state topic that are no AircraftState: counted, never used."""
@@ -101,6 +104,7 @@ class InputGuard:
         self.counts[verdict.issue] += 1
         if verdict.usable:
             self.last_used_time_s = state.time_s
+            self.last_used_status = (state.phase, tuple(state.engine_codes))
         return verdict
 
     def _verdict(self, state: StateInput) -> Verdict:
@@ -138,7 +142,8 @@ class InputGuard:
                 latest = before if self.last_used_time_s is None else max(before, self.last_used_time_s)
                 return Verdict(TIME_BACKWARDS, f"time_s = {time_s:g} is before the previous state's {latest:g}")
             used_step = time_s - self.last_used_time_s if self.last_used_time_s is not None else math.inf
-            if 0.0 < used_step < self.min_step_s:
+            news = self.last_used_status != (state.phase, tuple(state.engine_codes))
+            if 0.0 < used_step < self.min_step_s and not news:
                 return Verdict(TOO_FREQUENT, f"time_s is {used_step:.4g} s after the last state used, less than "
                                              f"min_state_step_s = {self.min_step_s:g} s")
             if step > self.max_step_s:

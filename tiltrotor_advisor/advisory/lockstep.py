@@ -84,6 +84,7 @@ class LockstepAdvisor:
         self.due_s: dict[str, float] = {}  # problem -> when its outstanding what-if answer is used
         self.power_before_failure_hp = math.nan
         self.advice_at_failure: Advice | None = None  # what stood when the failure showed (before any re-plan)
+        self.reported = False  # the failure response's answer has been handed out (Step.active)
 
     def on_state(self, flight: FlightState, engine_failed: bool) -> Step:
         """Advise one state (see the module docstring)."""
@@ -107,7 +108,11 @@ class LockstepAdvisor:
                                 f" ({stood.reason_detail})")
         elif not engine_failed and not self.core.engine_failed:
             self.power_before_failure_hp = flight.power_required_hp
-        active = self._respond() if self.response.started else None
+        active = None
+        if self.response.started and not self.reported:
+            self._respond()
+            if self.response.answered:  # settled at this state (or at once at the failure: the planner is down)
+                active, self.reported = self.response.active, True
         if active is not None:
             self.core.act_on(active)
             if active.changed_action:
@@ -119,18 +124,19 @@ class LockstepAdvisor:
             self._ask_whatifs(flight.time_s)
         return Step(advice, active, ages)
 
-    def _respond(self) -> ActiveReference | None:
+    def _respond(self) -> None:
         response = self.response
         if response.answered:
-            return None
+            return
         if response.waiting_for_answer:
             try:
                 result = self.planners.replan_answer(wait=True)
             except LookupError as lost:
-                return response.planner_lost(str(lost))
+                response.planner_lost(str(lost))
+                return
             if result is not None:
-                return response.on_result(result)
-        return response.poll()
+                response.on_result(result)
+        response.poll()
 
     def _ask_whatifs(self, time_s: float) -> None:
         for problem in self.problems:

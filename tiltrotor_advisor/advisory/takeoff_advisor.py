@@ -19,7 +19,8 @@ from ..takeoff.rules import CTO, RTO
 from .advice import Advice, advise, plan_runway_now
 from .performance import PerformanceEstimate, PerformanceMonitor
 from .plan import DecisionPlan
-from .whatif import WHATIF_MAX_ITERATIONS, Aircraft, FailureAnswer, FlightState, assumed_aircraft
+from .whatif import (LIFTOFF_LOOKAHEAD_S, WHATIF_MAX_ITERATIONS, Aircraft, FailureAnswer, FlightState,
+                     assumed_aircraft, liftoff_ahead)
 from .wind import ESTIMATED, WindAssumption, WindEstimator
 
 PROBE_MAX_ITERATIONS = 15
@@ -82,25 +83,32 @@ class TakeoffAdvisor:
     def whatif_request(self, problem: str, newer_than_s: float | None = None
                        ) -> tuple[FlightState, Aircraft, int] | None:
         """What the what-if planner of ``problem`` should solve now: the state, the aircraft and IPOPT's
-        iteration cap (None: nothing new; no what-if after the failure, nor for a rejection on the ground roll,
-        which is analytic).
+        iteration cap (None: nothing new; no what-if after the failure).  On the ground roll a rejection is
+        analytic, so the RTO planner solves the climb's RTO from the lift-off ahead instead, from
+        LIFTOFF_LOOKAHEAD_S before it (whatif.liftoff_ahead): the climb has a what-if answer from its first
+        state, where the paper puts the optimal TDP.
 
         A CTO on the ground roll at a speed where the plan has none possible is a probe: PROBE_MAX_ITERATIONS,
         enough to converge from the plan's nearest solution if this aircraft can lift off there after all, few
         enough that a probe that cannot ends in about 0.1 s instead of 0.3 s (no answer it gives is worse than
         the plan's, which says not possible; measured in docs/advisory.md)."""
         flight = self.latest
-        if self.engine_failed or flight is None or (problem == RTO and flight.on_ground):
+        if self.engine_failed or flight is None:
             return None
         if newer_than_s is not None and flight.time_s <= newer_than_s:
             return None
+        aircraft = self.aircraft()
+        if problem == RTO and flight.on_ground:  # analytic now; the RTO planner solves the climb's ahead
+            if liftoff_ahead(flight, aircraft.procedure)[0] > LIFTOFF_LOOKAHEAD_S:
+                return None
+            return replace(flight, predict_liftoff=True), aircraft, WHATIF_MAX_ITERATIONS
         cap = WHATIF_MAX_ITERATIONS
         if problem == CTO and flight.on_ground:
             planned = plan_runway_now(self.plan, flight.distance_ft, flight.height_ft, flight.speed_kn, True,
                                       self.plan.procedure.acceleration_g)[CTO]
             if not math.isfinite(planned):
                 cap = PROBE_MAX_ITERATIONS
-        return flight, self.aircraft(), cap
+        return flight, aircraft, cap
 
     def on_answer(self, answer: FailureAnswer) -> None:
         current = self.answers.get(answer.problem)

@@ -28,7 +28,7 @@ from ..model.parameters import Parameters
 from ..model.states import DISTANCE, HEIGHT, airspeed_ft_s, ground_speed_ft_s
 from ..model.trajectory import Trajectory
 from ..model.trim import TrimError
-from ..model.units import KNOT_TO_FT_S
+from ..model.units import GRAVITY_FT_S2, KNOT_TO_FT_S
 from ..optimal.case import DEFAULT_NODES
 from ..optimal.optimizer import optimizer
 from ..takeoff.pilot_delay import initial_condition, pilot_delay
@@ -57,6 +57,7 @@ class FlightState:
     on_ground: bool
     headwind_ft_s: float = 0.0  # the wind the advisor assumes: the airspeed is the state's velocity plus it
     measured_airspeed_ft_s: float = math.nan  # the airspeed the source measured (NaN: none), for the wind estimate
+    predict_liftoff: bool = False  # on the ground roll: solve for a failure at the lift-off ahead (liftoff_ahead)
 
     @property
     def distance_ft(self) -> float:
@@ -119,6 +120,24 @@ def assumed_aircraft(plan: DecisionPlan, estimate: PerformanceEstimate | None) -
     return Aircraft(params, procedure, params is not plan.params or procedure is not plan.procedure)
 
 
+LIFTOFF_LOOKAHEAD_S = 2.5  # the climb's what-if RTO is solved from the predicted lift-off this long before it
+
+
+def liftoff_ahead(flight: FlightState, procedure: TakeoffProcedure) -> tuple[float, float]:
+    """(seconds to lift-off, distance from brake release there) for a state on the ground roll, accelerating at
+    the procedure's acceleration to its lift-off airspeed in the wind assumed (inf, NaN when not accelerating);
+    (0, its distance) at or past the lift-off airspeed."""
+    acceleration = procedure.acceleration_g * GRAVITY_FT_S2
+    to_go = procedure.liftoff_speed_kn * KNOT_TO_FT_S - flight.speed_ft_s
+    if to_go <= 0.0:
+        return 0.0, flight.distance_ft
+    if acceleration <= 0.0:
+        return math.inf, math.nan
+    ground_speed = max(flight.ground_speed_ft_s, 0.0)
+    liftoff_ground_speed = ground_speed + to_go
+    return to_go / acceleration, flight.distance_ft + (liftoff_ground_speed ** 2 - ground_speed ** 2) / (2 * acceleration)
+
+
 @dataclass(frozen=True)
 class FailureAnswer:
     """The CTO or RTO for a failure at a state: ``runway_required_ft`` only when ``status`` is optimal."""
@@ -166,22 +185,28 @@ def solve_failure_at(problem: str, flight: FlightState, aircraft: Aircraft, plan
         return FailureAnswer(problem, status, solver_status, runway, trajectory=trajectory, iterations=iterations,
                              solve_time_s=solve_time, total_time_s=time.perf_counter() - started, **where, **extra)
 
-    if flight.on_ground and problem == RTO:
+    if flight.on_ground and problem == RTO and not flight.predict_liftoff:
         rejection = GroundRejection(flight.distance_ft, flight.ground_speed_ft_s, procedure.acceleration_g, delay,
                                     params.braking_g)
         return answer("optimal", f"analytic: delay then braking at {params.braking_g:g} g", rejection.runway_ft,
                       rejection.trajectory(params), detail="ground rejection: no optimisation needed"), None
+    speed_kn, distance_ft = flight.speed_kn, flight.distance_ft
+    if flight.on_ground and flight.predict_liftoff:  # a failure at the lift-off ahead, at the procedure's speed
+        speed_kn, distance_ft = procedure.liftoff_speed_kn, liftoff_ahead(flight, procedure)[1]
+        where.update(distance_ft=distance_ft, height_ft=0.0, speed_kn=speed_kn, on_ground=False)
+        if not math.isfinite(distance_ft):
+            return answer("infeasible", "no lift-off ahead: the aircraft is not accelerating", None, None), None
     if flight.on_ground:  # lift off at once at the current speed (the decision analysis' ground CTO)
         slowest, fastest, _ = TakeoffProcedure.RANGES["liftoff_speed_kn"]
-        if not slowest <= flight.speed_kn <= fastest:
-            return answer("infeasible", f"no lift-off at {flight.speed_kn:.1f} kn: the model's lift-off speeds are "
+        if not slowest <= speed_kn <= fastest:
+            return answer("infeasible", f"no lift-off at {speed_kn:.1f} kn: the model's lift-off speeds are "
                                         f"{slowest:g} to {fastest:g} kn", None, None), None
-        at = replace(procedure, liftoff_speed_kn=flight.speed_kn, failure_height_ft=0.0)
+        at = replace(procedure, liftoff_speed_kn=speed_kn, failure_height_ft=0.0)
         try:
             initial = initial_condition(at, params)
         except TrimError as error:
-            return answer("infeasible", str(error), None, None, detail=f"no lift-off at {flight.speed_kn:.1f} kn"), None
-        shift = flight.distance_ft - initial.failure.distance_ft  # to the actual distance
+            return answer("infeasible", str(error), None, None, detail=f"no lift-off at {speed_kn:.1f} kn"), None
+        shift = distance_ft - initial.failure.distance_ft  # to the actual (or predicted) distance
         initial.state[DISTANCE] += shift
         initial.failure.distance_ft += shift
     else:
@@ -189,7 +214,7 @@ def solve_failure_at(problem: str, flight: FlightState, aircraft: Aircraft, plan
     opt = optimizer(problem, "radau", DEFAULT_NODES - 1)
     warm_from = "the previous answer"
     if warm is None:
-        index, warm = plan.nearest_warm_start(problem, flight.distance_ft)
+        index, warm = plan.nearest_warm_start(problem, distance_ft)
         warm_from = f"analysed point {index}" if warm is not None else "profile guess"
     if test_delay_s:
         time.sleep(test_delay_s)

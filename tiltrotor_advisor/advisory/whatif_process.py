@@ -12,7 +12,9 @@ trajectories: the advisory needs the runway, the status and the state it was sol
 
 from __future__ import annotations
 
+import math
 import os
+import threading
 import time
 import traceback
 from dataclasses import replace
@@ -21,12 +23,14 @@ from ..model.parameters import Parameters
 from ..takeoff.pilot_delay import initial_condition
 from ..takeoff.procedure import TakeoffProcedure
 from .plan import compute_plan
-from .whatif import WHATIF_MAX_ITERATIONS, Aircraft, FlightState, solve_failure_at
+from .whatif import WHATIF_MAX_ITERATIONS, Aircraft, FailureAnswer, FlightState, solve_failure_at
 from .worker_process import WorkerProcess, requests
 
 # the workers' scheduling priority below the nodes' (nice 10 of 19): a what-if answer is best effort, the
 # advisory for every state is not
 NICENESS = 10
+HANG_S = 5.0  # a what-if request unanswered this long (wall clock) is a hung worker: its solves take 0.03-0.3 s
+MAX_RESTARTS = 3  # a worker that dies more often than this is given up (the plan answers for it)
 
 
 def _nominal_failure_state(procedure: TakeoffProcedure, params: Parameters) -> FlightState:
@@ -72,7 +76,9 @@ class WhatIfProcess(WorkerProcess):
         self.problem = problem
         self.ready = False
         self.busy = False
+        self.busy_since = math.inf  # monotonic time of the request outstanding
         self.sent_state_time_s: float | None = None
+        self.loaded = False
 
     @property
     def free(self) -> bool:
@@ -80,10 +86,19 @@ class WhatIfProcess(WorkerProcess):
 
     def load(self) -> None:
         """The decision plan is in the disk cache: read it, warm up, say ready."""
+        self.loaded = True
         self._connection.send("load")
 
+    def restart(self) -> None:
+        """A fresh worker (this one died or hangs); it loads the plan again if this one had."""
+        super().restart()
+        self.ready = self.busy = False
+        self.busy_since, self.sent_state_time_s = math.inf, None
+        if self.loaded:
+            self.load()
+
     def send(self, flight: FlightState, aircraft: Aircraft, max_iterations: int) -> None:
-        self.busy = True
+        self.busy, self.busy_since = True, time.monotonic()
         self.sent_state_time_s = flight.time_s
         self._connection.send((flight, aircraft, max_iterations))
 
@@ -93,7 +108,7 @@ class WhatIfProcess(WorkerProcess):
         if message is not None and message[0] == "ready":
             self.ready = True
         elif message is not None and message[0] in ("answer", "whatif_error"):
-            self.busy = False
+            self.busy, self.busy_since = False, math.inf
         return message
 
 
@@ -101,23 +116,52 @@ class WhatIfPlanner:
     """The what-if workers of one advisor (one per problem) and the traffic between them and its core.
 
     ``load`` once the plan is cached (waits until they are ready, ``ready_wait_s`` at most); ``serve``, off the
-    state callback, passes their answers to the core and the core's latest state to every free worker.  Both
-    return the errors met (a worker that died is dropped; the plan answers for it)."""
+    state callback, passes their answers to the core and the core's latest state to every free worker
+    (real time); ``collect`` only keeps each answer for ``answer`` (lockstep: the core asks).  A worker that
+    died, or has not answered a request within ``hang_s``, is killed and started anew (``restarts``), at most
+    ``max_restarts`` times; ``down`` says which are not answering now.  Both return the errors met."""
 
     def __init__(self, problems, params: Parameters, procedure: TakeoffProcedure, governor: str,
-                 max_iterations: int = WHATIF_MAX_ITERATIONS):
+                 max_iterations: int = WHATIF_MAX_ITERATIONS, hang_s: float = HANG_S,
+                 max_restarts: int = MAX_RESTARTS):
         self.workers = [WhatIfProcess(problem, params, procedure, governor, max_iterations) for problem in problems]
+        self.hang_s, self.max_restarts = hang_s, max_restarts
         self.errors: list[str] = []
+        self.restarts = 0
+        self.lost: list[str] = []  # problems given up on (restarted max_restarts times)
+        self.answers: dict[str, FailureAnswer] = {}  # collect(): the latest answer of each problem
+        self.arrived = threading.Condition()
+
+    def worker(self, problem: str) -> WhatIfProcess | None:
+        return next((w for w in self.workers if w.problem == problem), None)
 
     def _note(self, worker: WhatIfProcess, message) -> str | None:
         what, payload = message
         if what not in ("error", "whatif_error", "exited"):
             return None
         error = f"what-if {worker.problem} planner: {payload}"
-        self.errors.append(error)
         if what != "whatif_error":
-            self.workers.remove(worker)
+            error += self._restart(worker)
+        self.errors.append(error)
         return error
+
+    def _restart(self, worker: WhatIfProcess) -> str:
+        if worker.starts > self.max_restarts:
+            worker.kill()
+            self.workers.remove(worker)
+            self.lost.append(worker.problem)
+            return f"; given up after {self.max_restarts} restarts: the plan answers for it"
+        worker.restart()
+        self.restarts += 1
+        return f"; restarted ({worker.starts - 1} of {self.max_restarts})"
+
+    def _check_hung(self, worker: WhatIfProcess) -> str | None:
+        if worker.busy and time.monotonic() - worker.busy_since > self.hang_s:
+            error = (f"what-if {worker.problem} planner: no answer within {self.hang_s:g} s (hung)"
+                     + self._restart(worker))
+            self.errors.append(error)
+            return error
+        return None
 
     def load(self, ready_wait_s: float, running=lambda: True) -> list[str]:
         for worker in self.workers:
@@ -144,12 +188,67 @@ class WhatIfPlanner:
                 elif error := self._note(worker, message):
                     errors.append(error)
                     continue
+            if error := self._check_hung(worker):
+                errors.append(error)
+                continue
             if worker.free:
                 with lock:
                     request = core.whatif_request(worker.problem, worker.sent_state_time_s)
                 if request is not None:
                     worker.send(*request)
         return errors
+
+    # --- lockstep: the core asks (advisory/lockstep.py's Planners) ------------------------------------------
+    def collect(self) -> list[str]:
+        """Keep each worker's answer for ``answer``; restart the dead and the hung."""
+        errors = []
+        for worker in list(self.workers):
+            message = worker.receive()
+            if message is not None and message[0] == "answer":
+                with self.arrived:
+                    self.answers[worker.problem] = message[1]
+                    self.arrived.notify_all()
+            elif message is not None and message[0] == "whatif_error":
+                with self.arrived:
+                    self.answers[worker.problem] = None
+                    self.arrived.notify_all()
+                errors.append(self._note(worker, message))
+            elif message is not None and (error := self._note(worker, message)):
+                errors.append(error)
+                with self.arrived:
+                    self.arrived.notify_all()
+            elif error := self._check_hung(worker):
+                errors.append(error)
+                with self.arrived:
+                    self.arrived.notify_all()
+        return errors
+
+    def submit(self, problem: str, request: tuple) -> None:
+        worker = self.worker(problem)
+        if worker is None or not worker.ready:
+            raise LookupError(f"the what-if {problem} planner is down")
+        with self.arrived:
+            self.answers.pop(problem, None)
+        worker.send(*request)
+
+    def answer(self, problem: str, wait_s: float) -> FailureAnswer | None:
+        """The answer to the request submitted, waiting up to ``wait_s`` for it; LookupError if the worker died
+        or hangs meanwhile (it is restarted)."""
+        worker = self.worker(problem)
+        deadline = time.monotonic() + wait_s
+        with self.arrived:
+            while problem not in self.answers:
+                if worker is None or worker not in self.workers or not worker.busy:
+                    raise LookupError(f"the what-if {problem} planner was lost before it answered")
+                left = deadline - time.monotonic()
+                if left <= 0.0:
+                    raise LookupError(f"the what-if {problem} planner did not answer within {wait_s:g} s")
+                self.arrived.wait(min(left, 0.05))
+            return self.answers.pop(problem)
+
+    def down(self) -> list[str]:
+        """The problems whose planner is not answering now (starting again, or given up)."""
+        return [w.problem for w in self.workers if w.loaded and not w.ready] + list(self.lost)
 
     def describe(self) -> str:
         return self.errors[-1] if self.errors else ("running" if self.workers else "off")

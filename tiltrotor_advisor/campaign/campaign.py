@@ -118,7 +118,7 @@ def judge(record: dict, runway_available_ft: float) -> dict:
     """The oracle's verdict on a run with a failure."""
     if record.get("advised_action") is None:
         return {"safe_option_existed": None, "advised_safe": None, "unsafe_while_other_safe": None,
-                "runway_error_pct": None}
+                "runway_error_pct": None, "flown_unsafe_while_other_safe": None}
 
     def fits(problem):
         runway = record["oracle_runway_ft"].get(problem, math.nan)
@@ -130,8 +130,12 @@ def judge(record: dict, runway_available_ft: float) -> dict:
     error = None
     if advisory is not None and oracle is not None and math.isfinite(advisory) and math.isfinite(oracle):
         error = 100.0 * abs(advisory - oracle) / oracle
+    flown = PROBLEM_OF[record["flown_action"]] if record.get("flown_action") else advised
+    flown_other = "rto" if flown == "cto" else "cto"
     return {"safe_option_existed": fits("cto") or fits("rto"), "advised_safe": fits(advised),
-            "unsafe_while_other_safe": (not fits(advised)) and fits(other), "runway_error_pct": error}
+            "unsafe_while_other_safe": (not fits(advised)) and fits(other), "runway_error_pct": error,
+            # the action flown: the re-plan during the pilot delay may have changed it (failure_response.py)
+            "flown_unsafe_while_other_safe": (not fits(flown)) and fits(flown_other)}
 
 
 def _percentiles(values, *levels) -> dict:
@@ -160,6 +164,8 @@ def summarise(records: list[dict], command: str, wall_time_s: float) -> dict:
         "runway_error_undefined_runs": possibility,
         "whatif_age_ms": _percentiles(ages_ms, 50, 99),
         "advised_differs_from_procedure": sum(1 for r in failed if r["advised_action"] != r["procedural_action"]),
+        "action_changed_by_replan": sum(1 for r in failed if r.get("flown_action") not in (None, r["advised_action"])),
+        "flown_unsafe_while_other_safe": sum(1 for r in failed if r.get("flown_unsafe_while_other_safe")),
         "reasons": {reason: sum(1 for r in failed if r["reason"] == reason)
                     for reason in sorted({r["reason"] for r in failed})},
         "performance_levels": {level: sum(1 for r in flown if r["performance_level"] == level)

@@ -29,6 +29,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--runway-available", type=float, default=1000.0, metavar="FT")
     parser.add_argument("--real-time-factor", type=float, default=1.0, metavar="F",
                         help="simulated seconds per wall-clock second (default 1: real time)")
+    parser.add_argument("--lockstep", action="store_true",
+                        help="simulated time: the simulator publishes /clock and waits for the advisory of each "
+                             "state, the advisor uses each answer at a fixed simulated latency; the same flight "
+                             "however busy the machine (the tests' mode; default: real time)")
     parser.add_argument("--bag-folder", default="bags", metavar="DIR", help="bags/<name>/ is written here")
     add_model_options(parser, wind=True)
     parser.add_argument("--auth-key-file", metavar="FILE",
@@ -69,7 +73,7 @@ def main(args) -> int:
         run = run_demo(args.failure_height, weight, args.runway_available, bags, log_folder=out / "logs",
                        model_parameters=assignments, failure_distance_ft=args.failure_distance,
                        failure_time_s=args.failure_time, simulator_overrides=actual,
-                       real_time_factor=args.real_time_factor,
+                       real_time_factor=args.real_time_factor, lockstep=args.lockstep,
                        auth_key_file=str(Path(args.auth_key_file).resolve()) if key else None,
                        progress=lambda line: print(line, file=sys.stderr, flush=True))
     except RuntimeError as error:

@@ -28,17 +28,18 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Path
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.clock import Clock, ClockType
 from rclpy.lifecycle import LifecycleNode, TransitionCallbackReturn
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
 from ..advisory.input_guard import REJECTED, SUSPECT, InputGuard
-from ..advisory.wind import ESTIMATED
 from ..model.parameters import ParameterError
 from ..model.units import KNOT_TO_FT_S
 from ..security.authentication import Verifier
 from ..takeoff.rules import PROBLEMS
 from . import conversion
 from .advisor_parameters import RECONFIGURABLE, declare_advisor_parameters, read_config
+from .advisor_health import session_health
 from .advisor_session import AdvisorSession
 from .authentication import Signer, declare_key, subscribe
 from .declared import run_node
@@ -70,7 +71,7 @@ class AdvisorNode(LifecycleNode):
                                                            DIAGNOSTICS_DEPTH)
         self.signers = {name: Signer(self.key) for name in ("advisory", *self.reference_publishers)}
         subscribe(self, AircraftState, self.state_topic, self.on_state, STREAM,  # the bytes are verified
-                  undecodable=self.on_undecodable)
+                  undecodable=self.on_undecodable, with_info=True)
         self.session: AdvisorSession | None = None
         self.active = False
         self.stop_requested = lambda: False  # run_node sets it: a signal ends a configure that waits for its plan
@@ -79,11 +80,13 @@ class AdvisorNode(LifecycleNode):
         self.last_bad_input_report = (-math.inf, "")  # (when, issue) of the last refused state reported
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
-        self.create_timer(0.05, self.check_stale)
-        self.create_timer(0.2, self._count_state_publishers)
-        self.create_timer(1.0, self.publish_health)
+        # on the steady clock: with use_sim_time the node's clock stands still until the simulator's /clock
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.05, self.check_stale, clock=steady)
+        self.create_timer(0.2, self._count_state_publishers, clock=steady)
+        self.create_timer(1.0, self.publish_health, clock=steady)
         if value("autostart"):
-            self._autostart_timer = self.create_timer(0.0, self._autostart)
+            self._autostart_timer = self.create_timer(0.0, self._autostart, clock=steady)
         self.get_logger().info(f"advisor for {self.config.describe()}, "
                                f"{'authenticated' if self.key else 'unauthenticated (no auth_key_file)'}")
 
@@ -207,12 +210,13 @@ class AdvisorNode(LifecycleNode):
         threading.Thread(target=session.close, name="old_session_close", daemon=True).start()
 
     # --- state -> advisory -------------------------------------------------------------------
-    def on_state(self, message: AircraftState, data: bytes) -> None:
+    def on_state(self, message: AircraftState, data: bytes, info: dict | None = None) -> None:
         started = time.perf_counter()
         session = self.session
         if not self.active or session is None:
             return  # not advising (the last advisory said so)
-        self.last_state_time = time.monotonic()
+        behind = self._behind_s(info)
+        self.last_state_time = time.monotonic() - behind  # when it arrived, not when its turn came
         advisory = Advisory()
         advisory.state_stamp = message.header.stamp
         advisory.state_time_s = float(message.time_s)
@@ -244,6 +248,10 @@ class AdvisorNode(LifecycleNode):
             advisory.status = Advisory.STATUS_INPUT_SUSPECT if verdict.status == SUSPECT else Advisory.STATUS_OK
             advisory.status_detail = verdict.detail
             self._advise(session, plan, values, advisory)
+            if behind > self.stale_timeout_s and advisory.status == Advisory.STATUS_OK:
+                advisory.status = Advisory.STATUS_STALE  # the advice is computed, but for a state this old
+                advisory.status_detail = (f"advised {behind:.2f} s after the state arrived (stale_timeout_s = "
+                                          f"{self.stale_timeout_s:g} s): the advisor is behind")
         if plan is not None and verdict.usable:
             self.last_advisory = advisory
         advisory.decision_time_ms = (time.perf_counter() - started) * 1e3
@@ -264,14 +272,11 @@ class AdvisorNode(LifecycleNode):
 
     def _advise(self, session: AdvisorSession, plan, values: dict, advisory: Advisory) -> None:
         flight = conversion.flight_state(values)
-        with session.lock:
-            first_failed = values["engine_failed"] and not session.core.engine_failed
-            advice = session.core.on_state(flight, values["engine_failed"])
+        advice = session.advise(flight, values["engine_failed"], self.last_power_required_hp,
+                                lambda: f"state at {values['time_s']:.2f} s")
         conversion.fill_advice(advisory, advice)
         self._fill(advisory, plan, session.config.runway_available_ft)
-        if first_failed:
-            session.failure_detected(values, self.last_power_required_hp)
-        elif not values["engine_failed"]:
+        if not values["engine_failed"]:
             self.last_power_required_hp = values["power_required_hp"]
             session.publish_nearest(advice.nearest_index)
         advisory.engine_failed = session.failure is not None
@@ -330,20 +335,34 @@ class AdvisorNode(LifecycleNode):
         self.state_publishers = [f"{info.node_namespace.rstrip('/')}/{info.node_name}"
                                  for info in self.get_publishers_info_by_topic(self.state_topic)]
 
+    def _behind_s(self, info: dict | None) -> float:
+        """Real time: how long ago the middleware received the state (a backlog under load); 0 in lockstep,
+        where the simulator waits for each advisory, or without the time of receipt."""
+        received_ns = (info or {}).get("received_timestamp") or 0
+        if self.config.lockstep or received_ns <= 0:
+            return 0.0
+        return max(0.0, (time.time_ns() - received_ns) / 1e9)
+
+    @property
+    def stale_after_s(self) -> float:
+        """No state for this long (wall clock) is STALE: stale_timeout_s, or in lockstep, where a state comes
+        when the simulator has stepped (however busy the machine), lockstep_wait_s as the simulator's own bound."""
+        return max(self.stale_timeout_s, self.config.lockstep_wait_s) if self.config.lockstep else self.stale_timeout_s
+
     def check_stale(self) -> None:
         if (not self.active or self.last_state_time is None
-                or time.monotonic() - self.last_state_time <= self.stale_timeout_s):
+                or time.monotonic() - self.last_state_time <= self.stale_after_s):
             return
         advisory = self._copy_of_last()
         advisory.status = Advisory.STATUS_STALE
         age = time.monotonic() - self.last_state_time
-        advisory.status_detail = f"no state for {age:.2f} s (stale_timeout_s = {self.stale_timeout_s:g} s)"
+        advisory.status_detail = f"no state for {age:.2f} s (stale after {self.stale_after_s:g} s)"
         self._publish_advisory(advisory)
 
     def publish_health(self, level: str | None = None, text: str | None = None) -> None:
         session = self.session
         if level is None:
-            stale = self.last_state_time is not None and time.monotonic() - self.last_state_time > self.stale_timeout_s
+            stale = self.last_state_time is not None and time.monotonic() - self.last_state_time > self.stale_after_s
             level, text = (("stale", "no aircraft state") if stale and self.active else
                            ("ok", "advising") if self.active and session is not None and session.plan is not None
                            else ("warn", f"{self.lifecycle_state()}: not advising") if not self.active
@@ -360,20 +379,7 @@ class AdvisorNode(LifecycleNode):
         if self.guard.rejected and level == "ok":
             level, text = "warn", f"{self.guard.rejected} states rejected"
         if session is not None:
-            values["plan_status"], values["plan_detail"] = session.status()
-            with session.lock:
-                core = session.core
-                if core is not None:
-                    estimate = core.performance()
-                    values.update(conversion.performance_values(estimate))
-                    wind = core.wind.assumption()
-                    values["wind"] = wind.describe()
-                    warnings = ((["performance below plan: " + estimate.describe()]
-                                 if estimate.level == "below_plan" else [])
-                                + ([wind.describe()] if wind.source == ESTIMATED else []))
-                    if warnings and level == "ok":
-                        level, text = "warn", "; ".join(warnings)
-            values["whatif"] = session.whatif.describe()
+            level, text = session_health(session, level, text, values)
         self.diagnostics_publisher.publish(conversion.diagnostics_message(
             self.get_clock().now().to_msg(), "tiltrotor_advisor: advisor", level, text, values))
 

@@ -5,9 +5,13 @@ from __future__ import annotations
 
 from rcl_interfaces.msg import ParameterDescriptor
 
+from ..advisory.failure_response import REPLAN_TIMEOUT_S
 from ..advisory.input_guard import MAX_STEP_S, MIN_STEP_S
+from ..advisory.lockstep import REPLAN_LATENCY_S, WHATIF_LATENCY_S, Cadence
+from ..advisory.replan import REPLAN_MAX_ITERATIONS
 from ..advisory.whatif import WHATIF_MAX_ITERATIONS
-from .advisor_session import SUBSCRIBER_WAIT_S, AdvisorConfig
+from ..advisory.whatif_process import HANG_S
+from .advisor_session import LOCKSTEP_WAIT_S, SUBSCRIBER_WAIT_S, AdvisorConfig
 from .declared import MODEL_PARAMETERS, declare_model, float_range, integer_range, model_from
 
 # set at runtime through the parameter services: on the ground before the takeoff roll a new session (a new
@@ -31,10 +35,10 @@ def declare_advisor_parameters(node) -> None:
     declare("diagnostics_topic", "/diagnostics", ParameterDescriptor(description="DiagnosticArray output", **fixed))
     declare("stale_timeout_s", 0.2, ParameterDescriptor(description="no state for this long: status STALE",
                                                         **float_range(0.01, 10.0)))
-    declare("replan_timeout_s", 0.8, ParameterDescriptor(
+    declare("replan_timeout_s", REPLAN_TIMEOUT_S, ParameterDescriptor(
         description="a re-plan not back in this time is replaced by the precomputed plan (keep it under the "
                     "pilot delay)", **float_range(0.0001, 10.0)))
-    declare("replan_max_iterations", 100, ParameterDescriptor(description="IPOPT iteration cap of the re-plan",
+    declare("replan_max_iterations", REPLAN_MAX_ITERATIONS, ParameterDescriptor(description="IPOPT iteration cap of the re-plan",
                                                               **integer_range(1, 3000)))
     declare("whatif", True, ParameterDescriptor(
         description="keep solving the CTO and RTO from the latest state (two processes); false: the runways "
@@ -55,6 +59,24 @@ def declare_advisor_parameters(node) -> None:
     declare("max_state_step_s", MAX_STEP_S, ParameterDescriptor(
         description="a state whose time_s is more than this after the previous one is refused (TIME_JUMP)",
         **float_range(0.01, 60.0), **fixed))
+    declare("lockstep", False, ParameterDescriptor(
+        description="simulated time (with use_sim_time and a simulator in lockstep): each what-if and re-plan "
+                    "answer is used a fixed simulated latency after the state it was asked for, waited for if "
+                    "late, so that the advice is what is computed whatever the load (advisory/lockstep.py); "
+                    "false: real time, answers used when they arrive", **fixed))
+    declare("lockstep_whatif_latency_s", WHATIF_LATENCY_S, ParameterDescriptor(
+        description="lockstep: simulated time after its state when a what-if answer is used",
+        **float_range(0.0, 10.0), **fixed))
+    declare("lockstep_replan_latency_s", REPLAN_LATENCY_S, ParameterDescriptor(
+        description="lockstep: simulated time after the failure state when the re-plan answer is used",
+        **float_range(0.0, 10.0), **fixed))
+    declare("lockstep_wait_s", LOCKSTEP_WAIT_S, ParameterDescriptor(
+        description="lockstep: the longest a state waits (wall clock) for an answer that is due; then the "
+                    "planner is taken as hung (restarted; the plan or the fallback answers)",
+        **float_range(0.1, 3600.0), **fixed))
+    declare("worker_hang_s", HANG_S, ParameterDescriptor(
+        description="a what-if or re-plan process that has not answered a request in this long (wall clock) is "
+                    "taken as hung: killed and started anew", **float_range(0.5, 600.0), **fixed))
     declare("autostart", True, ParameterDescriptor(
         description="configure and activate at start (false: wait for the lifecycle services)", **fixed))
 
@@ -65,4 +87,7 @@ def read_config(value) -> AdvisorConfig:
     return AdvisorConfig(params, procedure, governor, float(value("runway_available_ft")),
                          float(value("replan_timeout_s")), int(value("replan_max_iterations")),
                          float(value("test_replan_delay_s")), bool(value("whatif")),
-                         int(value("whatif_max_iterations")), int(value("wait_for_subscribers")))
+                         int(value("whatif_max_iterations")), int(value("wait_for_subscribers")),
+                         bool(value("lockstep")),
+                         Cadence(float(value("lockstep_whatif_latency_s")), float(value("lockstep_replan_latency_s"))),
+                         float(value("lockstep_wait_s")), float(value("worker_hang_s")))

@@ -17,21 +17,24 @@ from dataclasses import dataclass, replace
 
 from tiltrotor_msgs.msg import Advisory
 
-from ..advisory.plan import DecisionPlan, PlanReference
+from ..advisory.failure_response import (FALLBACK, REPLAN_TIMEOUT_S, REPLANNED, ActiveReference, FailureResponse,
+                                         ResponseSettings)
+from ..advisory.lockstep import Cadence, LockstepAdvisor
+from ..advisory.plan import DecisionPlan
 from ..advisory.planner_process import PlannerProcess
-from ..advisory.replan import ReplanRequest, ReplanResult, fallback
+from ..advisory.replan import REPLAN_MAX_ITERATIONS, ReplanRequest, ReplanResult
 from ..advisory.takeoff_advisor import TakeoffAdvisor
-from ..advisory.whatif import WHATIF_MAX_ITERATIONS
-from ..advisory.whatif_process import WhatIfPlanner
+from ..advisory.whatif import WHATIF_MAX_ITERATIONS, FlightState
+from ..advisory.whatif_process import HANG_S, WhatIfPlanner
 from ..model.parameters import Parameters
-from ..model.states import DISTANCE, HEIGHT, airspeed_ft_s
-from ..model.units import KNOT_TO_FT_S
 from ..takeoff.procedure import TakeoffProcedure
 from ..takeoff.rules import PROBLEMS
 from . import conversion
 
 SUBSCRIBER_WAIT_S = 10.0
 WHATIF_READY_WAIT_S = 120.0  # a first start compiles the model in each worker
+LOCKSTEP_WAIT_S = 30.0  # lockstep: the longest (wall clock) a state waits for an answer that is due
+PLAN_STATUS = {REPLANNED: Advisory.PLAN_REPLANNED, FALLBACK: Advisory.PLAN_FALLBACK}
 
 
 @dataclass(frozen=True)
@@ -42,12 +45,20 @@ class AdvisorConfig:
     procedure: TakeoffProcedure
     governor: str
     runway_available_ft: float
-    replan_timeout_s: float = 0.8
-    replan_max_iterations: int = 100
+    replan_timeout_s: float = REPLAN_TIMEOUT_S
+    replan_max_iterations: int = REPLAN_MAX_ITERATIONS
     test_replan_delay_s: float = 0.0
     whatif: bool = True
     whatif_max_iterations: int = WHATIF_MAX_ITERATIONS
     wait_for_subscribers: int = 0
+    lockstep: bool = False  # simulated time: answers used at the cadence's latencies (advisory/lockstep.py)
+    cadence: Cadence = Cadence()
+    lockstep_wait_s: float = LOCKSTEP_WAIT_S
+    worker_hang_s: float = HANG_S
+
+    @property
+    def response_settings(self) -> ResponseSettings:
+        return ResponseSettings(self.replan_timeout_s, self.replan_max_iterations, self.test_replan_delay_s)
 
     def shapes_the_plan_differently(self, other: "AdvisorConfig") -> bool:
         """A change that needs a new plan (anything but the runway available)."""
@@ -65,6 +76,7 @@ class AdvisorSession:
         self.log = node.get_logger()
         self.plan: DecisionPlan | None = None  # from the planner process, without its warm starts
         self.core: TakeoffAdvisor | None = None  # the advisor's logic, once the plan is there
+        self.lockstep: LockstepAdvisor | None = None  # with config.lockstep: the core with its cadence
         self.error = ""  # why there is no plan (the planner failed)
         self.lock = threading.Lock()
         self.plan_status, self.plan_detail = Advisory.PLAN_NONE, reason
@@ -73,11 +85,17 @@ class AdvisorSession:
         self.announced = False
         self.published_index = None
         self.pending_index = None  # analysed point whose CTO/RTO are to be published (off the state callback)
-        self.failure = None  # dict once a failure has been seen
+        self.response: FailureResponse | None = None  # real time: the failure response, once a failure is seen
+        self.settled: ActiveReference | None = None  # what the failure response settled on, once published
         self.planner = PlannerProcess(config.params, config.procedure, config.governor, config.replan_max_iterations)
+        self.planner_up = False  # the planner has sent its plan (again, after a restart) and answers re-plans
+        self.planner_busy_since = math.inf  # monotonic time of the re-plan request outstanding
+        self.planner_restarts = 0
+        self.replan_answers: list = []  # lockstep: the planner's answers for the core to take
+        self.replan_arrived = threading.Condition()
         # started now, so that their imports overlap the planning
         self.whatif = WhatIfPlanner(PROBLEMS if config.whatif else (), config.params, config.procedure,
-                                    config.governor, config.whatif_max_iterations)
+                                    config.governor, config.whatif_max_iterations, config.worker_hang_s)
         self.running = True
         self.listener = threading.Thread(target=self._listen, name="planner_listener", daemon=True)
         self.listener.start()
@@ -96,25 +114,84 @@ class AdvisorSession:
             if self.core is not None:
                 self.core.runway_available_ft = float(runway_ft)
 
-    # --- failure -> re-plan -------------------------------------------------------------------
-    def failure_detected(self, values: dict, power_before_hp: float) -> None:
-        state, control = conversion.model_state(values)
-        if not math.isfinite(power_before_hp):
-            power_before_hp = values["power_required_hp"]
+    @property
+    def failure(self):
+        """The failure response once a failure has been seen (None before)."""
+        if self.lockstep is not None:
+            return self.lockstep.response if self.lockstep.response.started else None
+        return self.response
+
+    def down(self) -> list[str]:
+        """What is not answering now: a planner or what-if process starting again or given up."""
+        down = [f"what-if {problem} planner" for problem in self.whatif.down()]
+        if self.plan is not None and not self.planner_up:
+            down.insert(0, "re-plan process")
+        return down
+
+    def processes(self) -> str:
+        """The worker processes and their pids (for /diagnostics: an operator, or a fault test, can find them)."""
+        return ", ".join([f"re-plan {self.planner.process.pid}"]
+                         + [f"what-if {w.problem} {w.process.pid}" for w in self.whatif.workers])
+
+    # --- state -> advice --------------------------------------------------------------------------------
+    def advise(self, flight: FlightState, engine_failed: bool, power_before_hp: float, describe_failure):
+        """The advice for one state (under ``lock``), and the trajectory to fly if the failure response settled
+        at it; ``describe_failure()`` is called once, for the log, at the first failed state."""
+        if self.lockstep is not None:  # not under ``lock``: it may wait for an answer the listener takes in
+            first = engine_failed and not self.core.engine_failed
+            step = self.lockstep.on_state(flight, engine_failed)
+            if first:
+                self._failure_started(self.lockstep.response, describe_failure())
+            if step.active is not None:
+                self._settled(step.active)
+            return step.advice
+        with self.lock:
+            first = engine_failed and not self.core.engine_failed
+            advice = self.core.on_state(flight, engine_failed)
+        if first:
+            self._failure_detected(power_before_hp, describe_failure())
+        return advice
+
+    # --- failure -> re-plan (real time) ---------------------------------------------------------------
+    def _failure_detected(self, power_before_hp: float, where: str) -> None:
         config = self.config
         with self.lock:
-            stood, aircraft = self.core.failure_advice, self.core.failure_aircraft()
-        request = ReplanRequest(values["time_s"], state, control, power_before_hp, stood.action,
-                                values["on_ground"], config.replan_max_iterations, config.test_replan_delay_s,
-                                aircraft)
-        self.failure = {"action": stood.action, "request": request, "detected": time.monotonic(),
-                        "deadline": time.monotonic() + config.replan_timeout_s, "answered": False}
-        self._set_status(Advisory.PLAN_REPLANNING,
-                         f"engine failure at {values['distance_ft']:.0f} ft, {values['height_ft']:.1f} ft: "
-                         f"{stood.action.upper()} ({stood.reason_detail}); re-planning from the actual state"
-                         + (f" for the estimated aircraft ({aircraft.describe()})" if aircraft.uses_estimate else ""))
-        self.log.warning(self.plan_detail)
+            stood, aircraft, failed = self.core.failure_advice, self.core.failure_aircraft(), self.core.failure_state
+        response = FailureResponse(self.plan, config.runway_available_ft, config.response_settings, time.monotonic,
+                                   self._send_replan)
+        power = power_before_hp if math.isfinite(power_before_hp) else failed.power_required_hp
+        self.response = response  # before begin: a lost planner settles it at once
+        response.begin(failed, stood.action, aircraft, power, f" ({stood.reason_detail})")
+        self._failure_started(response, where)
+
+    def _send_replan(self, request: ReplanRequest) -> None:
+        if not self.planner_up:
+            raise BrokenPipeError("the re-plan process is down (restarting)")
+        self.planner_busy_since = time.monotonic()
         self.planner.send(request)
+
+    def _failure_started(self, response: FailureResponse, where: str) -> None:
+        self.log.warning(f"{where}: {response.detail}")
+        if response.answered:  # at once: the planner is down
+            if self.lockstep is None:
+                self._settled(response.active)
+            return
+        self._set_status(Advisory.PLAN_REPLANNING, response.detail)
+
+    def _settled(self, active: ActiveReference) -> None:
+        """The failure response has its answer: publish it (once) and say so."""
+        with self.lock:
+            if active is self.settled:
+                return
+            self.settled = active
+            self.core.act_on(active)
+        self._publish_active(active)
+        self._set_status(PLAN_STATUS[active.source], active.detail)
+        if active.source == FALLBACK:
+            self.log.warning(active.detail)
+            self.node.publish_health(level="warn", text=active.detail)
+        else:
+            self.log.info(active.detail)
 
     def publish_nearest(self, index: int) -> None:
         """Ask the listener to publish the CTO and RTO for a failure at analysed point ``index``."""
@@ -123,52 +200,126 @@ class AdvisorSession:
             with self.lock:
                 self.pending_index = index
 
+    # --- lockstep: what LockstepAdvisor asks of its planners (advisory/lockstep.py's Planners) -------------
+    def submit_whatif(self, problem: str, request: tuple) -> None:
+        try:
+            self.whatif.submit(problem, request)
+        except (LookupError, BrokenPipeError, OSError) as error:
+            self.log.warning(f"what-if {problem} not asked: {error}")
+
+    def whatif_answer(self, problem: str, wait: bool):
+        if self.whatif.worker(problem) is None:
+            raise LookupError(f"no what-if {problem} planner")
+        return self.whatif.answer(problem, self.config.lockstep_wait_s if wait else 0.0)
+
+    def submit_replan(self, request: ReplanRequest) -> None:
+        with self.replan_arrived:
+            self.replan_answers.clear()
+        self._send_replan(request)
+
+    def replan_answer(self, wait: bool) -> ReplanResult | None:
+        deadline = time.monotonic() + (self.config.lockstep_wait_s if wait else 0.0)
+        with self.replan_arrived:
+            while not self.replan_answers:
+                if not self.planner_up:
+                    raise LookupError("the re-plan process was lost before it answered")
+                left = deadline - time.monotonic()
+                if left <= 0.0:
+                    self._restart_planner(f"no re-plan within lockstep_wait_s = {self.config.lockstep_wait_s:g} s")
+                    raise LookupError(f"no re-plan within lockstep_wait_s = {self.config.lockstep_wait_s:g} s "
+                                      "(the process hangs: restarted)")
+                self.replan_arrived.wait(min(left, 0.05))
+            return self.replan_answers.pop(0)
+
+    # --- the listener ----------------------------------------------------------------------------------
     def _listen(self) -> None:
-        """The planner's answers (plan, re-plans), the re-plan deadline and the references."""
+        """The planner's answers (plan, re-plans), the re-plan deadline, the workers' health and the references."""
         while self.running:
             message = self.planner.receive(0.005)
             with self.lock:
                 index, self.pending_index = self.pending_index, None
             if index is not None and self.failure is None and self.announced:
                 self._publish_precomputed(index)
-            for error in self.whatif.serve(self.core, self.lock) if self.core is not None else ():
-                self.log.error(error)
+            if self.core is not None:
+                errors = self.whatif.collect() if self.lockstep is not None else self.whatif.serve(self.core, self.lock)
+                for error in errors:
+                    self.log.error(error)
+                if errors:  # at once, not at the next 1 Hz report: a worker may be back within a second
+                    self.node.publish_health()
             if self.announce and not self.announced and self.plan is not None:
                 self._wait_for_subscribers()
                 self.announced = True
                 self.published_index = 0
                 self._publish_precomputed(0)  # for a failure at brake release, until states arrive
-            failure = self.failure
-            if failure is not None and not failure["answered"] and time.monotonic() > failure["deadline"]:
-                self._fly_fallback("the re-plan took longer than replan_timeout_s = "
-                                   f"{self.config.replan_timeout_s:g} s")
+            response = self.response
+            if response is not None and not response.answered and (active := response.poll()) is not None:
+                self._settled(active)
+            if (self.planner_up and math.isfinite(self.planner_busy_since)
+                    and time.monotonic() - self.planner_busy_since > self.config.worker_hang_s):
+                self._restart_planner(f"no re-plan answer within {self.config.worker_hang_s:g} s (hung)")
             if message is None:
                 continue
             what, payload = message
             if what == "plan":
                 self._install(payload)
             elif what == "replanned":
+                self.planner_busy_since = math.inf
                 self._replanned(payload)
             elif what in ("error", "replan_error", "exited"):
-                detail = f"planner: {payload}"
-                if self.running:
-                    self.log.error(detail)
-                if self.plan is None:
-                    self.error = detail
-                    self._set_status(Advisory.PLAN_NONE, detail)
-                    self.ready.set()
-                if failure is not None and not failure["answered"]:
-                    self._fly_fallback(detail)
-                if what == "exited":
+                self._planner_error(what, payload)
+                if what == "exited" and self.plan is None:
                     return
 
+    def _planner_error(self, what: str, payload) -> None:
+        detail = f"planner: {payload}"
+        if self.running:
+            self.log.error(detail)
+        if self.plan is None:
+            self.error = detail
+            self._set_status(Advisory.PLAN_NONE, detail)
+            self.ready.set()
+            return
+        if what == "replan_error":
+            self.planner_busy_since = math.inf
+            self._lost(detail)
+        elif what in ("exited", "error") and self.running:
+            self._restart_planner(detail)
+
+    def _restart_planner(self, why: str) -> None:
+        self.planner_up = False
+        self.planner_busy_since = math.inf
+        self._lost(f"the re-plan process {why}")
+        if not self.running:
+            return
+        self.planner_restarts += 1
+        self.log.error(f"re-plan process: {why}; restarting it (restart {self.planner_restarts})")
+        self.node.publish_health(level="error", text=f"re-plan process down: {why}")
+        self.planner.restart()
+
+    def _lost(self, why: str) -> None:
+        """The planner cannot answer the re-plan outstanding: the failure response flies the fallback."""
+        response = self.response
+        if response is not None and (active := response.planner_lost(why)) is not None:
+            self._settled(active)
+        with self.replan_arrived:
+            self.replan_arrived.notify_all()
+
     def _install(self, plan: DecisionPlan) -> None:
+        if self.plan is not None:  # a restarted planner, with its plan again: it answers re-plans again
+            self.planner_up = True
+            self.log.info("re-plan process up again")
+            return
         core = TakeoffAdvisor(plan, self.config.runway_available_ft)
         # the takeoff, released when the plan is announced, does not share the cores with their start
         for error in self.whatif.load(WHATIF_READY_WAIT_S, lambda: self.running):
             self.log.warning(error)
+        lockstep = (LockstepAdvisor(plan, self.config.runway_available_ft, self, self.config.response_settings,
+                                    self.config.cadence, [w.problem for w in self.whatif.workers])
+                    if self.config.lockstep else None)
         with self.lock:
-            self.core = core
+            self.core = lockstep.core if lockstep is not None else core
+            self.lockstep = lockstep
+        self.planner_up = True
         self.plan = plan
         tdp = plan.tdp or {}
         required = plan.field_length_required_ft
@@ -181,37 +332,17 @@ class AdvisorSession:
         self.ready.set()
 
     def _replanned(self, result: ReplanResult) -> None:
-        failure = self.failure
-        if failure is None or failure["answered"]:
+        if self.lockstep is not None:
+            with self.replan_arrived:
+                self.replan_answers.append(result)
+                self.replan_arrived.notify_all()
+            return
+        response = self.response
+        if response is None or response.answered:
             self.log.warning(f"re-plan answer after the fallback was flown ({result.total_time_s:.3f} s), ignored")
             return
-        if result.status != "optimal":
-            self._fly_fallback(f"the re-plan ended {result.status} ({result.solver_status})")
-            return
-        failure["answered"] = True
-        state = failure["request"].state
-        reference = PlanReference(result.problem, result.status, result.runway_required_ft, state[DISTANCE],
-                                  state[HEIGHT], airspeed_ft_s(state) / KNOT_TO_FT_S, result.trajectory)
-        self._publish_active(reference, "replanned", result.start_time_s)
-        latency = time.monotonic() - failure["detected"]
-        how = (f"{result.iterations} iterations, from {result.warm_from}" if result.warm_from
-               else result.detail or result.solver_status)
-        self._set_status(Advisory.PLAN_REPLANNED,
-                         f"{result.problem.upper()} re-planned from the actual state in {latency * 1e3:.0f} ms "
-                         f"({how}): runway required {result.runway_required_ft:.0f} ft")
-        self.log.info(self.plan_detail)
-
-    def _fly_fallback(self, reason: str) -> None:
-        failure = self.failure
-        failure["answered"] = True
-        backup = fallback(self.plan, failure["request"], reason)
-        reference = self.plan.reference(backup.index, backup.problem)
-        self._publish_active(reference, "fallback", backup.start_time_s)
-        self._set_status(Advisory.PLAN_FALLBACK,
-                         f"{reason}: flying the precomputed {backup.problem.upper()} for a failure at "
-                         f"{reference.failure_distance_ft:.0f} ft")
-        self.log.warning(self.plan_detail)
-        self.node.publish_health(level="warn", text=self.plan_detail)
+        if (active := response.on_result(result)) is not None:
+            self._settled(active)
 
     # --- publishing ------------------------------------------------------------------------------
     def _wait_for_subscribers(self) -> None:
@@ -233,11 +364,11 @@ class AdvisorSession:
                                                                               math.nan),
                                         conversion.path_message(reference, stamp))
 
-    def _publish_active(self, reference: PlanReference, source: str, start_time_s: float) -> None:
+    def _publish_active(self, active: ActiveReference) -> None:
         stamp = self.node.get_clock().now().to_msg()
-        self.node.publish_reference("active", conversion.reference_message(reference, stamp, source, True,
-                                                                           start_time_s),
-                                    conversion.path_message(reference, stamp))
+        self.node.publish_reference("active", conversion.reference_message(active.reference, stamp, active.source,
+                                                                           True, active.start_time_s),
+                                    conversion.path_message(active.reference, stamp))
 
     def close(self) -> None:
         """Stop the listener and the planner and what-if processes (waits for them, a few seconds at most)."""

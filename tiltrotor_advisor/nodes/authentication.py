@@ -66,11 +66,12 @@ class Signer:
         return data[:-MAC_BYTES] + mac
 
 
-def subscribe(node: Node, message_type, topic: str, callback, qos, undecodable=None):
-    """A subscription that hands ``callback(message, data)``: the message and the bytes it came as.  Bytes
+def subscribe(node: Node, message_type, topic: str, callback, qos, undecodable=None, with_info: bool = False):
+    """A subscription that hands ``callback(message, data)``: the message and the bytes it came as (and, with
+    ``with_info``, the middleware's message info: ``received_timestamp``, system time ns).  Bytes
     that are no such message (a hostile or broken publisher: CDR lengths past the end, ...) go to
     ``undecodable(data, error)``, or are logged and dropped: never an exception out of the executor."""
-    def received(data: bytes) -> None:
+    def received(data: bytes, info) -> None:
         try:
             message = deserialize_message(data, message_type)
         except Exception as error:  # rclpy raises RMWError (Fast CDR) and others for malformed bytes
@@ -80,6 +81,9 @@ def subscribe(node: Node, message_type, topic: str, callback, qos, undecodable=N
                 node.get_logger().error(f"{topic}: {len(data)} bytes that are no {message_type.__name__}, "
                                         f"dropped ({type(error).__name__})")
             return
-        callback(message, data)
+        if with_info:
+            callback(message, data, info)
+        else:
+            callback(message, data)
 
     return node.create_subscription(message_type, topic, received, qos, raw=True)

@@ -101,5 +101,17 @@ class Collector:
         self.node.destroy_node()
 
 
+def repeats_the_last(advisory) -> bool:
+    """A STALE advisory that repeats the last one while no state comes (it names that state again), not the
+    answer to a state: an answer the advisor gave late (under load) is STALE too but says it is behind."""
+    return advisory.status == advisory.STATUS_STALE and "behind" not in advisory.status_detail
+
+
+def advised(advisory) -> bool:
+    """Advice given for the state answered: OK, or STALE because the advisor was behind when it answered."""
+    return advisory.status == advisory.STATUS_OK or (advisory.status == advisory.STATUS_STALE
+                                                     and not repeats_the_last(advisory))
+
+
 def stop_process(process: subprocess.Popen, timeout_s: float = 15.0) -> int:
     return stop(process, timeout_s)

@@ -9,14 +9,24 @@ decision (needed for a failure on the ground roll) and, after the pilot
 delay, flies the active reference it receives (simulation/ holds
 the feedback law).  When the takeoff is over (climb-out or stopped) it
 publishes for ``hold_after_done_s`` more and, with ``exit_when_done``, exits.
+
+With ``lockstep`` it runs on simulated time: it publishes ``/clock`` (rosgraph_msgs/Clock, the state time)
+and stamps the states with it, and after each state waits for the advisory that answers it (and, once the
+advisor says it has a trajectory for the failure, for that trajectory) before the next step, at most
+``lockstep_wait_s`` of wall clock: a wait that runs out is logged and counted (``lockstep_timeouts``).  The
+advisor then takes ``use_sim_time`` and ``lockstep`` (advisor_node): what the two compute, not how busy the
+machine is, decides the flight.  ``real_time_factor`` still caps how fast it runs.
 """
 
 from __future__ import annotations
 
 import time
 
+from builtin_interfaces.msg import Time
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMessage
 from tiltrotor_msgs.msg import Advisory, AircraftState, ReferenceTrajectory
 
 from ..model.parameters import ParameterError
@@ -73,6 +83,12 @@ class SimulatorNode(Node):
         declare("hold_after_done_s", 0.5, ParameterDescriptor(
             description="keep publishing this long (simulated) after the takeoff is over", **float_range(0.0, 60.0)))
         declare("exit_when_done", True, ParameterDescriptor(description="exit once the takeoff is over"))
+        declare("lockstep", False, ParameterDescriptor(
+            description="simulated time: publish /clock, stamp states with it and wait for the advisory of each "
+                        "state before the next step (the advisor with use_sim_time and lockstep)"))
+        declare("lockstep_wait_s", 30.0, ParameterDescriptor(
+            description="lockstep: the longest (wall clock) to wait for the advisory of a state; then it steps on "
+                        "and says so", **float_range(0.01, 3600.0)))
         declare("state_topic", "/tiltrotor/state", ParameterDescriptor(description="AircraftState output"))
         declare("advisory_topic", "/tiltrotor/advisory", ParameterDescriptor(description="Advisory input"))
         declare("reference_prefix", "/tiltrotor/reference",
@@ -100,13 +116,22 @@ class SimulatorNode(Node):
         # with a key, what the advisor sends is verified per topic; forged or replayed messages are not used
         self.verifiers = {topic: Verifier(key) for topic in ("advisory", "active", *PROBLEMS)} if key else None
         self.forged = 0
+        self.lockstep, self.lockstep_wait_s = value("lockstep"), value("lockstep_wait_s")
+        self.awaited = None  # lockstep: (sequence of the state published, wall-clock deadline) until answered
+        self.lockstep_timeouts = 0
+        self.trajectory_announced = False  # an advisory said the failure's trajectory is out (REPLANNED, FALLBACK)
+        self.trajectory_received = False
+        self.trajectory_deadline = float("inf")
+        self.clock_publisher = self.create_publisher(ClockMessage, "/clock", 10) if self.lockstep else None
         self.publisher = self.create_publisher(AircraftState, value("state_topic"), STREAM)
         subscribe(self, Advisory, value("advisory_topic"), self.on_advisory, STREAM)
         subscribe(self, ReferenceTrajectory, f"{prefix}/active", self.on_active, LATCHED)
         for problem in PROBLEMS:
             subscribe(self, ReferenceTrajectory, f"{prefix}/{problem}",
                       lambda message, data, problem=problem: self.on_reference(problem, message, data), LATCHED)
-        self.timer = self.create_timer(self.dt_s / value("real_time_factor"), self.tick)
+        # the steady clock drives the simulation (its own clock, with use_sim_time, would wait for /clock)
+        self.timer = self.create_timer(self.dt_s / value("real_time_factor"), self.tick,
+                                       clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"simulator: {params.weight_lb:g} lb, failure {failure or 'none'}, "
                                f"{'authenticated' if key else 'unauthenticated'}")
 
@@ -128,6 +153,10 @@ class SimulatorNode(Node):
     def on_advisory(self, message: Advisory, data: bytes) -> None:
         if not self._genuine("advisory", message, data):
             return
+        if self.awaited is not None and message.state_sequence == self.awaited[0]:
+            self.awaited = None
+        if message.plan_status in (Advisory.PLAN_REPLANNED, Advisory.PLAN_FALLBACK):
+            self.trajectory_announced = True
         if message.status == Advisory.STATUS_OK and message.state_time_s == 0.0:
             self.released = True
         # the advice "if an engine fails now" is what the pilot acts on at the failure (on the ground roll)
@@ -137,13 +166,48 @@ class SimulatorNode(Node):
     def on_active(self, message: ReferenceTrajectory, data: bytes) -> None:
         if not self._genuine("active", message, data):
             return
+        self.trajectory_received = True
         try:
             self.simulation.set_reference(conversion.reference_from_message(message))
         except ParameterError as error:  # nothing flyable in it: the delay's controls stay held, and it is said
             self.get_logger().error(f"active reference not flown: {error}")
 
+    def _stamp(self, time_s: float):
+        """The state's stamp: the node's clock, or in lockstep the simulated time (also published on /clock)."""
+        if not self.lockstep:
+            return self.get_clock().now().to_msg()
+        stamp = Time(sec=int(time_s), nanosec=int(round((time_s - int(time_s)) * 1e9)) % 1_000_000_000)
+        self.clock_publisher.publish(ClockMessage(clock=stamp))
+        return stamp
+
+    def _waiting_for_the_advisor(self) -> bool:
+        """Lockstep: the last state's advisory (and the failure's trajectory once announced) not in yet."""
+        if self.awaited is None and not (self.trajectory_announced and not self.trajectory_received):
+            return False
+        deadline = self.awaited[1] if self.awaited is not None else self.trajectory_deadline
+        if time.monotonic() < deadline:
+            return True
+        self.lockstep_timeouts += 1
+        what = (f"the advisory of state {self.awaited[0]}" if self.awaited is not None
+                else "the active reference the advisor announced")
+        self.get_logger().warning(f"lockstep: {what} not in after lockstep_wait_s = {self.lockstep_wait_s:g} s; "
+                                  f"stepping on ({self.lockstep_timeouts} such waits)")
+        self.awaited = None
+        self.trajectory_received = True  # waited for once
+        return False
+
+    def _publish_state(self, state) -> None:
+        message = conversion.state_message(state, self._stamp(state.time_s))
+        data = self.signer.sign(message)
+        if self.lockstep and self.released:
+            self.awaited = (message.sequence, time.monotonic() + self.lockstep_wait_s)
+            self.trajectory_deadline = time.monotonic() + self.lockstep_wait_s
+        self.publisher.publish(data)
+
     def tick(self) -> None:
         if self.finished:
+            return
+        if self.lockstep and self._waiting_for_the_advisor():
             return
         ready = (len(self.references_seen) == 2 and
                  self.publisher.get_subscription_count() >= self.wait_for_subscribers)
@@ -151,12 +215,11 @@ class SimulatorNode(Node):
             return  # holding the brakes until the advisor has its plan and every listener is matched
         if not self.released and time.monotonic() < self.wait_until:
             # standing at brake release until the advisor answers a state: its subscription is live both ways
-            self.publisher.publish(self.signer.sign(conversion.state_message(self.simulation.state,
-                                                                             self.get_clock().now().to_msg())))
+            self._publish_state(self.simulation.state)
             return
         self.released = True
         state = self.simulation.step(self.dt_s)
-        self.publisher.publish(self.signer.sign(conversion.state_message(state, self.get_clock().now().to_msg())))
+        self._publish_state(state)
         if state.done and self.ticks_after_done is None:
             self.ticks_after_done = 0
             self.get_logger().info(f"takeoff over: {state.phase} at {state.state[DISTANCE]:.0f} ft, "

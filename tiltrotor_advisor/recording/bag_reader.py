@@ -266,7 +266,9 @@ def _advisory_columns(advisories: list) -> dict[str, np.ndarray]:
                     for name in ADVISORY_LATER_FIELDS})
     columns.update({name: np.array([int(getattr(a, name, -1)) for a in advisories], dtype=int)
                     for name in ADVISORY_LATER_FLAGS})
-    columns["reason_detail"] = np.array([str(getattr(a, "reason_detail", "")) for a in advisories], dtype=object)
+    for name in ("reason_detail", "status_detail", "plan_detail"):
+        columns[name] = np.array([str(getattr(a, name, "")) for a in advisories], dtype=object)
+    columns["states_rejected"] = np.array([int(getattr(a, "states_rejected", 0)) for a in advisories], dtype=int)
     columns["stamp_ns"] = np.array([_stamp_ns(a.header.stamp) for a in advisories], dtype=np.int64)
     columns["state_stamp_ns"] = np.array([_stamp_ns(a.state_stamp) for a in advisories], dtype=np.int64)
     return columns

@@ -11,6 +11,8 @@ uint8 REASON_PROCEDURE_NOT_POSSIBLE=1  # the procedure's action is not possible 
 uint8 REASON_PROCEDURE_OVERRUNS=2      # the procedure's action needs more than the runway available; the other fits
 uint8 REASON_NEITHER_FITS=3            # neither fits: of those possible, the one with the smaller overrun
 uint8 REASON_NONE_POSSIBLE=4           # neither is possible from this state: the procedure's action
+uint8 REASON_PROCEDURE_UNCERTAIN=5     # the procedure's action fits only by the plan's figure for another aircraft
+                                       # than the one measured; the other fits by the actual aircraft's
 
 # where a runway required came from
 uint8 SOURCE_PLAN=0             # the precomputed plan indexed by the state (speed on the ground roll, height in the climb)
