@@ -45,8 +45,8 @@ def main(seeds=(1, 2, 3, 4, 5), runs: int = 200, jobs: int = 2) -> dict:
     lines = ["# The safety campaign on several seeds (issue 23)", "",
              f"`.venv/bin/python bench/campaign_seeds.py --seeds {' '.join(map(str, seeds))} --runs {runs} --jobs "
              f"{jobs}`: for each seed `tiltrotor campaign --runs {runs} --seed S --jobs {jobs}` (docs/advisory.md, "
-             "'The safety campaign'), on simulated time: what-if answers used 0.1 s after their state, the "
-             "re-plan 0.1 s after the failure, the failure response of failure_response.py.", "",
+             "'The safety campaign'), on simulated time: CTO what-if answers used 0.04 s and RTO ones 0.1 s after "
+             "their state, the re-plan 0.1 s after the failure, the failure response of failure_response.py.", "",
              "| seed | runs with a failure | a safe option existed | advised safe | unsafe while the other safe | "
              "neither safe | runway error p50 / p95 / max % | advised differs from the procedure | what-if age "
              "p50 / p99 ms | wall time min |", "|---|---|---|---|---|---|---|---|---|---|"]

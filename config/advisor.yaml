@@ -30,7 +30,8 @@ tiltrotor_advisor:
     min_state_step_s: 0.005         # states closer than this in time_s are not used (TOO_FREQUENT)
     max_state_step_s: 1.0           # a state this much later than the previous is refused (TIME_JUMP)
     lockstep: false                 # simulated time (with use_sim_time and the simulator's lockstep): answers at fixed latencies
-    lockstep_whatif_latency_s: 0.1  # lockstep: simulated time after its state when a what-if answer is used
+    lockstep_cto_latency_s: 0.04    # lockstep: simulated time after its state when a CTO what-if answer is used
+    lockstep_rto_latency_s: 0.1     # lockstep: the same for an RTO what-if answer
     lockstep_replan_latency_s: 0.1  # lockstep: simulated time after the failure when the re-plan is used
     lockstep_wait_s: 30.0           # lockstep: the longest (wall clock) a state waits for an answer that is due
     worker_hang_s: 5.0              # a what-if or re-plan process silent this long on a request is killed and restarted

@@ -151,7 +151,7 @@ class SlowPlanners(InProcessPlanners):
 
 
 def test_a_lockstep_advisor_whose_planner_hangs_flies_the_fallback(plan):
-    advisor = LockstepAdvisor(plan, RUNWAY_FT, SlowPlanners(plan), cadence=Cadence(0.1, 0.1))
+    advisor = LockstepAdvisor(plan, RUNWAY_FT, SlowPlanners(plan), cadence=Cadence(0.04, 0.1, 0.1))
     request = warm_up_request(TakeoffProcedure(), Parameters(), CONTINUE, 100)
     flight = request.flight
     advisor.on_state(flight, False)

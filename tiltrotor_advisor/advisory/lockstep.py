@@ -5,7 +5,7 @@ taken at fixed simulated latencies, so that what it says depends on what is comp
 with ``lockstep`` (nodes/advisor_session.py, its planner processes) both run.  Its rule:
 
 * each what-if planner (CTO, RTO) takes the latest state when it has no request outstanding; its answer is
-  used from the first state at least ``Cadence.whatif_latency_s`` later (a planner that has not answered by
+  used from the first state at least ``Cadence.latency_s(problem)`` later (a planner that has not answered by
   then is waited for: ``Planners.whatif_answer(..., wait=True)``);
 * the first state that shows the failure begins the failure response (failure_response.py), whose clock is
   the state time: the re-plan's answer is used from ``Cadence.replan_latency_s`` after the failure, and the
@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass, replace
 from typing import Protocol
 
-from ..takeoff.rules import PROBLEMS
+from ..takeoff.rules import CTO, PROBLEMS
 from .advice import Advice
 from .failure_response import ActiveReference, FailureResponse, ResponseSettings
 from .plan import DecisionPlan
@@ -29,19 +29,25 @@ from .replan import ReplanRequest, ReplanResult, replan
 from .takeoff_advisor import TakeoffAdvisor
 from .whatif import FailureAnswer, FlightState, solve_failure_at
 
-WHATIF_LATENCY_S = 0.1  # simulated: an RTO what-if takes 90-100 ms idle, a CTO 35 ms
-REPLAN_LATENCY_S = 0.1  # simulated: a re-plan takes 42-56 ms idle
+CTO_LATENCY_S = 0.04  # simulated: a CTO what-if takes 35 ms idle (28-29 Hz)
+RTO_LATENCY_S = 0.1  # simulated: an RTO what-if takes 90-100 ms idle (10-11 Hz)
+REPLAN_LATENCY_S = 0.1  # simulated: a re-plan takes 42-56 ms idle (up to two solves: the other action too)
 
 
 @dataclass(frozen=True)
 class Cadence:
     """When answers are used, in simulated time after the state they were asked for."""
 
-    whatif_latency_s: float = WHATIF_LATENCY_S
+    cto_latency_s: float = CTO_LATENCY_S
+    rto_latency_s: float = RTO_LATENCY_S
     replan_latency_s: float = REPLAN_LATENCY_S
 
+    def latency_s(self, problem: str) -> float:
+        """A what-if answer's, by problem."""
+        return self.cto_latency_s if problem == CTO else self.rto_latency_s
+
     def __post_init__(self):
-        for name in ("whatif_latency_s", "replan_latency_s"):
+        for name in ("cto_latency_s", "rto_latency_s", "replan_latency_s"):
             value = getattr(self, name)
             if not (math.isfinite(value) and 0.0 <= value <= 10.0):
                 raise ValueError(f"{name} = {value!r} s is outside its valid range 0 to 10 s")
@@ -146,7 +152,7 @@ class LockstepAdvisor:
             if request is None:
                 continue
             self.planners.submit_whatif(problem, request)
-            self.due_s[problem] = time_s + self.cadence.whatif_latency_s
+            self.due_s[problem] = time_s + self.cadence.latency_s(problem)
 
 
 class InProcessPlanners:

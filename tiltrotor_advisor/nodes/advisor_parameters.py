@@ -7,7 +7,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 
 from ..advisory.failure_response import REPLAN_TIMEOUT_S
 from ..advisory.input_guard import MAX_STEP_S, MIN_STEP_S
-from ..advisory.lockstep import REPLAN_LATENCY_S, WHATIF_LATENCY_S, Cadence
+from ..advisory.lockstep import CTO_LATENCY_S, REPLAN_LATENCY_S, RTO_LATENCY_S, Cadence
 from ..advisory.replan import REPLAN_MAX_ITERATIONS
 from ..advisory.whatif import WHATIF_MAX_ITERATIONS
 from ..advisory.whatif_process import HANG_S
@@ -64,8 +64,11 @@ def declare_advisor_parameters(node) -> None:
                     "answer is used a fixed simulated latency after the state it was asked for, waited for if "
                     "late, so that the advice is what is computed whatever the load (advisory/lockstep.py); "
                     "false: real time, answers used when they arrive", **fixed))
-    declare("lockstep_whatif_latency_s", WHATIF_LATENCY_S, ParameterDescriptor(
-        description="lockstep: simulated time after its state when a what-if answer is used",
+    declare("lockstep_cto_latency_s", CTO_LATENCY_S, ParameterDescriptor(
+        description="lockstep: simulated time after its state when a CTO what-if answer is used",
+        **float_range(0.0, 10.0), **fixed))
+    declare("lockstep_rto_latency_s", RTO_LATENCY_S, ParameterDescriptor(
+        description="lockstep: simulated time after its state when an RTO what-if answer is used",
         **float_range(0.0, 10.0), **fixed))
     declare("lockstep_replan_latency_s", REPLAN_LATENCY_S, ParameterDescriptor(
         description="lockstep: simulated time after the failure state when the re-plan answer is used",
@@ -89,5 +92,6 @@ def read_config(value) -> AdvisorConfig:
                          float(value("test_replan_delay_s")), bool(value("whatif")),
                          int(value("whatif_max_iterations")), int(value("wait_for_subscribers")),
                          bool(value("lockstep")),
-                         Cadence(float(value("lockstep_whatif_latency_s")), float(value("lockstep_replan_latency_s"))),
+                         Cadence(float(value("lockstep_cto_latency_s")), float(value("lockstep_rto_latency_s")),
+                                 float(value("lockstep_replan_latency_s"))),
                          float(value("lockstep_wait_s")), float(value("worker_hang_s")))
