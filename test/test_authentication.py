@@ -6,6 +6,7 @@ refused, and a key file is private, 64 hex characters, never overwritten."""
 import hashlib
 import hmac
 import os
+import time
 
 import pytest
 
@@ -34,6 +35,7 @@ def test_the_mac_is_hmac_sha256_of_the_bytes_with_the_mac_zeroed():
         assert not authentic(KEY, bytes(altered)), position
     assert not authentic(KEY, data[:MAC_BYTES]) and not authentic(KEY, b"")  # no body, nothing
     assert authentic(KEY, signed(b"x"))  # one byte of body is enough
+    assert not authentic(KEY, mac_of(KEY, bytes(32)))  # a bare mac of nothing is no message
     assert verifies(KEY, b"abc", mac_of(KEY, b"abc")) and not verifies(KEY, b"abc", mac_of(KEY, b"abc")[:31])
 
 
@@ -45,6 +47,8 @@ def test_the_sequence_refuses_a_replay_and_an_older_number_and_counts_the_missed
     check.accept(14)
     assert check.missed == 3 and check.last == 14
     check.accept(15)
+    assert check.missed == 3
+    check.accept(15)  # accept records what it is given: the same number again misses nothing
     assert check.missed == 3
 
 
@@ -62,10 +66,11 @@ def test_a_verifier_takes_a_genuine_new_message_once():
 
 
 def test_a_publisher_counts_up_from_its_start_time_in_microseconds():
-    before = first_sequence()
+    before = time.time_ns() // 1000
     counter = SequenceCounter()
     first = counter.next()
-    assert before <= first <= first_sequence() and counter.next() == first + 1 and counter.next() == first + 2
+    assert before <= first <= time.time_ns() // 1000 and counter.next() == first + 1 and counter.next() == first + 2
+    assert before <= first_sequence() <= time.time_ns() // 1000
 
 
 def test_a_key_file_is_private_64_hex_characters_and_never_overwritten(tmp_path):
@@ -96,6 +101,13 @@ def test_a_key_file_is_private_64_hex_characters_and_never_overwritten(tmp_path)
 
     assert "readable by group or others" in refused(key.hex(), 0o640, "group.key")
     assert "readable by group or others" in refused(key.hex(), 0o604, "others.key")
+    assert "readable by group or others" in refused(key.hex(), 0o601, "others_x.key")  # any of the bits 0o077
+    assert "readable by group or others" in refused(key.hex(), 0o610, "group_x.key")
+    latin = tmp_path / "latin.key"
+    latin.write_bytes(key.hex()[:-1].encode() + b"\xe9")
+    latin.chmod(0o600)
+    with pytest.raises(KeyFileError, match="cannot be read as text"):
+        load_key(latin)
     assert "holds 63 characters" in refused(key.hex()[:-1], name="short.key")
     assert "not hexadecimal" in refused("g" * 64, name="nothex.key")
     assert "cannot be read" in refused(name="missing.key")
