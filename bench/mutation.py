@@ -63,12 +63,20 @@ GROUPS = {
         "timeout_s": 120.0,
     },
     # issue 23: the safety logic of the advisory and the message authentication
-    "advisory": {
-        "modules": ["advisory/choice.py", "advisory/advice.py", "advisory/input_guard.py",
-                    "advisory/failure_response.py", "advisory/lockstep.py", "advisory/wind.py"],
-        "tests": ["test/test_choice.py", "test/test_input_guard.py", "test/test_failure_response.py",
-                  "test/test_wind.py", "test/test_advice_from_state.py", "test/test_closed_loop.py"],
-        "timeout_s": 600.0,
+    "advice_rules": {  # the choice of the action and the input guard: seconds per mutant
+        "modules": ["advisory/choice.py", "advisory/input_guard.py"],
+        "tests": ["test/test_choice.py", "test/test_input_guard.py"],
+        "timeout_s": 120.0,
+    },
+    "failure_response": {  # minutes per mutant: the tests plan and fly closed loops
+        "modules": ["advisory/failure_response.py", "advisory/lockstep.py"],
+        "tests": ["test/test_failure_response.py"],
+        "timeout_s": 900.0,
+    },
+    "advice": {
+        "modules": ["advisory/advice.py", "advisory/wind.py"],
+        "tests": ["test/test_wind.py", "test/test_advice_from_state.py", "test/test_closed_loop.py"],
+        "timeout_s": 900.0,
     },
     "performance": {
         "modules": ["advisory/performance.py"],
