@@ -2,6 +2,8 @@
 
 import math
 
+import pytest
+
 from hypothesis import given, strategies as st
 
 from tiltrotor_advisor.advisory.choice import Option, choose
@@ -73,3 +75,13 @@ def test_a_fit_by_the_plans_figure_for_another_aircraft_gives_way_to_a_certain_o
         "procedure"
     assert choose("continue", Option(687.0, uncertain=True), Option(1200.0), RUNWAY).action == "continue"
     assert choose("continue", Option(687.0), Option(725.0), RUNWAY).reason == "procedure"  # certain: as before
+
+
+def test_an_overrun_is_the_runway_required_less_the_runway_available():
+    import dataclasses
+    assert Option(1100.0).overrun_ft(RUNWAY) == 100.0 and Option(900.0).overrun_ft(RUNWAY) == -100.0
+    assert NOT_POSSIBLE.overrun_ft(RUNWAY) == math.inf
+    choice = choose("continue", Option(900.0), Option(700.0), RUNWAY)
+    for frozen in (Option(900.0), choice):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(frozen, "runway_required_ft" if isinstance(frozen, Option) else "action", "reject")

@@ -147,3 +147,57 @@ def test_a_state_that_brings_news_is_never_too_frequent_nor_the_hold_after_it():
     assert guard.check(at(10.002, 3, "climb_out")).usable  # the event: a new phase
     assert [guard.check(at(10.002, 4 + i, "climb_out")).issue for i in range(3)] == ["none"] * 3  # the hold
     assert guard.check(at(10.003, 8, "climb_out", (0, 1))).usable  # an engine's status changed: news too
+
+
+def test_the_guards_limits_at_their_edges():
+    """The published limits hold exactly at their edges (docs: min_state_step_s, max_state_step_s, TIME_RANGE_S):
+    a step of exactly min_step_s is used, one of exactly max_step_s too, time_s 86,400 s is in range."""
+    from tiltrotor_advisor.advisory.input_guard import MAX_STEP_S, MIN_STEP_S, TIME_RANGE_S
+    assert (MIN_STEP_S, MAX_STEP_S, TIME_RANGE_S) == (0.005, 1.0, (0.0, 86400.0))
+    with pytest.raises(ValueError, match="below max_step_s"):
+        InputGuard(keyed=False, min_step_s=0.5, max_step_s=0.5)
+    with pytest.raises(ValueError, match="at least 0"):
+        InputGuard(keyed=False, min_step_s=-0.5)
+    assert InputGuard(keyed=False, min_step_s=0.0).min_step_s == 0.0
+    guard = InputGuard(keyed=False, min_step_s=0.25)  # steps exact in binary
+    assert guard.check(state(10.0, 1)).usable
+    assert guard.check(state(10.25, 2)).issue == "none"  # exactly min_step_s after: used
+    assert guard.check(state(11.25, 3)).issue == "none"  # exactly max_step_s (1 s, the default) after: used
+    assert guard.check(state(12.75, 4)).issue == "time_jump"  # 1.5 s
+    for edge in (0.0, 86400.0):
+        assert InputGuard(keyed=False).check(state(edge, 1)).usable, edge
+    beyond = InputGuard(keyed=False).check(state(86400.5, 1))
+    assert beyond.issue == "out_of_range" and beyond.detail.startswith("time_s = 86400.5 is outside 0 to 86400")
+    infinite = InputGuard(keyed=False).check(state(math.inf, 1, values={"height_ft": math.nan}))
+    assert infinite.detail.startswith("time_s = inf is not finite") and "height_ft" in infinite.detail
+    # a state at 86,400 s is remembered: the next one earlier is TIME_BACKWARDS against it
+    guard = InputGuard(keyed=False)
+    assert guard.check(state(86400.0, 1)).usable and guard.check(state(86399.0, 2)).issue == "time_backwards"
+
+
+def test_time_backwards_names_the_latest_time_it_is_judged_against():
+    guard = InputGuard(keyed=False)
+    assert guard.check(state(5.0, 1)).usable
+    assert guard.check(state(4.0, 2)).detail == "time_s = 4 is before the previous state's 5"
+    fresh = InputGuard(keyed=False)
+    fresh.previous = (3.0, 7)  # a state received but never used (e.g. refused for its values)
+    assert fresh.check(state(2.0, 8)).detail == "time_s = 2 is before the previous state's 3"
+
+
+def test_what_the_guard_counts_and_two_publishers_without_a_key():
+    guard = InputGuard(keyed=False)
+    assert guard.undecodable(7, "RMWError").issue == "undecodable"
+    assert guard.counts["undecodable"] == 1 and guard.rejected == 1
+    assert guard.undecodable(9, "RMWError").detail == "9 bytes that are no AircraftState (RMWError)"
+    assert guard.counts["undecodable"] == 2
+    assert guard.check(state(1.0, 1, publishers=2)).issue == "multiple_publishers"
+    assert guard.check(state(1.02, 2, publishers=1)).issue == "none"
+
+
+def test_verdicts_and_inputs_cannot_be_changed_after_the_fact():
+    import dataclasses
+    verdict = InputGuard(keyed=False).check(state(1.0))
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        verdict.issue = "none"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        state(1.0).time_s = 2.0
