@@ -201,3 +201,10 @@ def test_verdicts_and_inputs_cannot_be_changed_after_the_fact():
         verdict.issue = "none"
     with pytest.raises(dataclasses.FrozenInstanceError):
         state(1.0).time_s = 2.0
+
+
+def test_a_bad_time_is_named_first_whatever_else_is_wrong():
+    values = {"height_ft": math.nan, "airspeed_kn": math.inf}  # two other problems
+    for time_s, start in ((math.inf, "time_s = inf is not finite"), (90000.0, "time_s = 90000 is outside 0 to 86400")):
+        parts = InputGuard(keyed=False).check(state(time_s, 1, values=values)).detail.split("; ")
+        assert parts[0] == start and len(parts) == 3, parts
