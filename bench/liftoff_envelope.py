@@ -4,8 +4,8 @@ flown closed loop in lockstep (campaign/closed_loop.py: the advisor's core, what
 response as the node runs them) and judged by the oracle (the CTO and RTO solved from the actual failure
 state for the actual aircraft).
 
-Run: .venv/bin/python bench/liftoff_envelope.py [--step S] [--jobs J]   (part of `make bench`; the 164 runs take
-about 10 minutes on two cores)
+Run: .venv/bin/python bench/liftoff_envelope.py [--step S] [--jobs J]   (part of `make bench`; a run solves
+every what-if in-process, about 35 s of CPU: the 164 runs at --step 0.1 take about 50 minutes on two cores)
 Targets: the advised action never one that does not fit when the other does; the advisory's runway for the
 advised action within max(5 %, 25 ft) of what is flown (runs whose re-plan changed the action are counted
 apart: what is flown is then the other action).
@@ -68,10 +68,14 @@ def main(step_s: float = 0.1, jobs: int = 2) -> dict:
     jobs_list = [(label, overrides, liftoff_time_s(overrides.get("acceleration_g", 0.2)) - 2.0 + k * step_s)
                  for label, overrides in AIRCRAFT.items() for k in range(count)]
     started = time.perf_counter()
+    records = []
     with ProcessPoolExecutor(jobs, mp_context=get_context("spawn")) as pool:
-        records = list(pool.map(fly_one, jobs_list))
+        for record in pool.map(fly_one, jobs_list):  # kept as they come: an interrupted run keeps its records
+            records.append(record)
+            (out / "records.json").write_text(json.dumps(records, indent=1, default=str))
+            print(f"{record['aircraft']}, failure at {record['failure_time_s']:.2f} s: {record['advised_action']}"
+                  f" ({record['wall_time_s']:.0f} s)", flush=True)
     wall = time.perf_counter() - started
-    (out / "records.json").write_text(json.dumps(records, indent=1, default=str))
     figures = {"runs": len(records), "wall_time_s": wall, "by_aircraft": {}}
     for label in AIRCRAFT:
         mine = [r for r in records if r["aircraft"] == label and r["advised_action"] is not None]
