@@ -75,19 +75,23 @@ def main(step_s: float = 0.1, jobs: int = 2) -> dict:
             (out / "records.json").write_text(json.dumps(records, indent=1, default=str))
             print(f"{record['aircraft']}, failure at {record['failure_time_s']:.2f} s: {record['advised_action']}"
                   f" ({record['wall_time_s']:.0f} s)", flush=True)
-    wall = time.perf_counter() - started
+    return summarise(records, time.perf_counter() - started, step_s, jobs)
+
+
+def summarise(records: list, wall: float, step_s: float, jobs: int) -> dict:
+    out = ROOT / "out" / "liftoff_envelope"
     figures = {"runs": len(records), "wall_time_s": wall, "by_aircraft": {}}
     for label in AIRCRAFT:
         mine = [r for r in records if r["aircraft"] == label and r["advised_action"] is not None]
         unsafe = [r["failure_time_s"] for r in mine if not r["advised_safe"] and r["other_safe"]]
-        kept = [r for r in mine if r["flown_action"] == r["advised_action"]]
+        kept = [r for r in mine if r["flown_action"] == r["advised_action"] and r["runway_used_ft"] is not None]
         errors = [abs(r["advised_runway_ft"] - r["runway_used_ft"]) for r in kept
                   if r["advised_runway_ft"] is not None and math.isfinite(r["advised_runway_ft"])]
         outside = [r["failure_time_s"] for r in kept if r["advised_runway_ft"] is not None
                    and math.isfinite(r["advised_runway_ft"]) and abs(r["advised_runway_ft"] - r["runway_used_ft"])
                    > max(ERROR_TARGET[0] * r["runway_used_ft"], ERROR_TARGET[1])]
         figures["by_aircraft"][label] = {
-            "failures": len(mine), "unsafe_while_other_safe": len(unsafe), "unsafe_times_s": unsafe,
+            "failures": len(mine), "no_runway_used": sum(1 for r in mine if r["runway_used_ft"] is None), "unsafe_while_other_safe": len(unsafe), "unsafe_times_s": unsafe,
             "action_changed_by_replan": len(mine) - len(kept),
             "max_error_ft": max(errors) if errors else None, "outside_target": len(outside),
             "outside_times_s": outside, "not_possible_advised": sum(1 for r in kept if r["advised_runway_ft"] is None
@@ -116,6 +120,8 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--step", type=float, default=0.1, metavar="S")
     parser.add_argument("--jobs", type=int, default=2, metavar="J")
+    parser.add_argument("--records", metavar="FILE", help="summarise the records of an earlier run instead")
     arguments = parser.parse_args()
-    figures = main(arguments.step, arguments.jobs)
+    figures = (summarise(json.loads(Path(arguments.records).read_text()), math.nan, arguments.step, arguments.jobs)
+               if arguments.records else main(arguments.step, arguments.jobs))
     sys.exit(0 if figures["unsafe_met"] and figures["error_met"] else 1)

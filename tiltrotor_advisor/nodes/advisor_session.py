@@ -309,15 +309,15 @@ class AdvisorSession:
             self.planner_up = True
             self.log.info("re-plan process up again")
             return
-        core = TakeoffAdvisor(plan, self.config.runway_available_ft)
         # the takeoff, released when the plan is announced, does not share the cores with their start
         for error in self.whatif.load(WHATIF_READY_WAIT_S, lambda: self.running):
             self.log.warning(error)
         lockstep = (LockstepAdvisor(plan, self.config.runway_available_ft, self, self.config.response_settings,
                                     self.config.cadence, [w.problem for w in self.whatif.workers])
                     if self.config.lockstep else None)
+        core = lockstep.core if lockstep is not None else TakeoffAdvisor(plan, self.config.runway_available_ft)
         with self.lock:
-            self.core = lockstep.core if lockstep is not None else core
+            self.core = core
             self.lockstep = lockstep
         self.planner_up = True
         self.plan = plan

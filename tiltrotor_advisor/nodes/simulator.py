@@ -176,7 +176,8 @@ class SimulatorNode(Node):
         """The state's stamp: the node's clock, or in lockstep the simulated time (also published on /clock)."""
         if not self.lockstep:
             return self.get_clock().now().to_msg()
-        stamp = Time(sec=int(time_s), nanosec=int(round((time_s - int(time_s)) * 1e9)) % 1_000_000_000)
+        nanoseconds = int(round(time_s * 1e9))
+        stamp = Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
         self.clock_publisher.publish(ClockMessage(clock=stamp))
         return stamp
 
