@@ -83,7 +83,8 @@ def test_the_states_used_are_in_order_never_too_close_nor_far_apart(received, mi
             assert math.isfinite(time_s) and time_s >= 0.0
             if used:
                 step = time_s - used[-1]
-                assert step == 0.0 or step >= min_step  # standing still, or at most 1/min_step Hz
+                # standing still, or at most 1/min_step Hz, or holding at the time of the state received before
+                assert step == 0.0 or step >= min_step or (previous is not None and time_s == previous[0])
                 assert step >= 0.0
             if previous is not None:
                 assert 0.0 <= time_s - previous[0] <= max_step
@@ -144,9 +145,11 @@ def test_a_state_that_brings_news_is_never_too_frequent_nor_the_hold_after_it():
 
     assert guard.check(at(10.00, 1, "climb")).usable
     assert guard.check(at(10.001, 2, "climb")).issue == "too_frequent"  # nothing new, too soon
-    assert guard.check(at(10.002, 3, "climb_out")).usable  # the event: a new phase
-    assert [guard.check(at(10.002, 4 + i, "climb_out")).issue for i in range(3)] == ["none"] * 3  # the hold
-    assert guard.check(at(10.003, 8, "climb_out", (0, 1))).usable  # an engine's status changed: news too
+    assert guard.check(at(10.001, 3, "climb")).usable  # then held there: the hold is used (issue 23: 26 refused)
+    assert guard.check(at(10.0015, 4, "climb")).issue == "too_frequent"  # moving on too soon again
+    assert guard.check(at(10.002, 5, "climb_out")).usable  # the event: a new phase
+    assert [guard.check(at(10.002, 6 + i, "climb_out")).issue for i in range(3)] == ["none"] * 3  # the hold
+    assert guard.check(at(10.003, 10, "climb_out", (0, 1))).usable  # an engine's status changed: news too
 
 
 def test_the_guards_limits_at_their_edges():

@@ -13,8 +13,10 @@ checks, in order (the first that fails is the answer):
    than the last state used) TIME_BACKWARDS; later than the previous by more than ``max_step_s`` TIME_JUMP;
    later than the last state used by less than ``min_step_s`` TOO_FREQUENT (a source at 10x the 50 Hz rate
    is used at 200 Hz at most, the states between answered without advice), unless its phase or an engine's
-   status differs from that state's: news is never too frequent (the simulator ends a takeoff at the event
-   inside a step, the screen height or the stop, possibly 1 ms after the last tick).  The same time with a new
+   status differs from that state's (news is never too frequent), or it stands still at the time of the
+   state received before it: the simulator ends a takeoff at the event inside a step (the screen height, the
+   stop), possibly 1 ms after the last tick, and then holds that state; the event state may be refused, the
+   hold is used (`tiltrotor demo --failure-height none --actual acceleration_g=0.1815` had all 26 refused).  The same time with a new
    sequence is a source standing still (the simulator at brake release) and is used.  Backwards and jumps
    are judged against the previous state *received* (with a time in range), not the last *used*: one stray
    state (a time far ahead) costs it and the next state, never a lock-out of the genuine stream;
@@ -143,7 +145,8 @@ class InputGuard:
                 return Verdict(TIME_BACKWARDS, f"time_s = {time_s:g} is before the previous state's {latest:g}")
             used_step = time_s - self.last_used_time_s if self.last_used_time_s is not None else math.inf
             news = self.last_used_status != (state.phase, tuple(state.engine_codes))
-            if 0.0 < used_step < self.min_step_s and not news:
+            standing_still = step == 0.0  # at the time of the state before it: the source holds (a new sequence)
+            if 0.0 < used_step < self.min_step_s and not news and not standing_still:
                 return Verdict(TOO_FREQUENT, f"time_s is {used_step:.4g} s after the last state used, less than "
                                              f"min_state_step_s = {self.min_step_s:g} s")
             if step > self.max_step_s:
