@@ -79,9 +79,12 @@ class FailureResponse:
     # --- the failure -------------------------------------------------------------------------------
     def begin(self, failed: FlightState, advised_action: str, aircraft: Aircraft | None,
               power_before_failure_hp: float, describe: str = "") -> ReplanRequest:
-        """The first state that shows the failure: the re-plan request, sent to the planner."""
+        """The first state that shows the failure: the re-plan request, sent to the planner.  The power before
+        the failure is the last state's before it (NaN: none seen, the failed state's own is taken)."""
         if self.request is not None:
             raise RuntimeError("a failure response begins once")
+        if not math.isfinite(power_before_failure_hp):
+            power_before_failure_hp = failed.power_required_hp
         self.detected_s = self.clock()
         self.advised_action = advised_action
         self.request = ReplanRequest.at(failed, power_before_failure_hp, advised_action, aircraft,
@@ -114,10 +117,15 @@ class FailureResponse:
         return self.detected_s + max(self.settings.answer_latency_s, self.settings.test_delay_s)
 
     @property
+    def answer_in_time(self) -> bool:
+        """An answer can be used before the deadline (not when the latency or the test delay is longer)."""
+        return self.answer_due_s <= self.deadline_s
+
+    @property
     def waiting_for_answer(self) -> bool:
         """An answer is due by now and has not come in (lockstep: the state waits for it)."""
-        return (self.started and not self.answered and self.result is None
-                and self.answer_due_s <= self.deadline_s and self.clock() >= self.answer_due_s)
+        return (self.started and not self.answered and self.result is None and self.answer_in_time
+                and self.clock() >= self.answer_due_s)
 
     # --- answers -------------------------------------------------------------------------------------
     def on_result(self, result: ReplanResult) -> ActiveReference | None:
@@ -138,7 +146,7 @@ class FailureResponse:
         if self.answered or self.request is None:
             return None
         now = self.clock()
-        if self.result is not None and now >= self.answer_due_s and self.answer_due_s <= self.deadline_s:
+        if self.result is not None and now >= self.answer_due_s and self.answer_in_time:
             return self._take(self.result)
         if now > self.deadline_s:
             return self._fly_fallback(f"the re-plan took longer than replan_timeout_s = "

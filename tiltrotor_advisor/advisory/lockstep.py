@@ -108,10 +108,8 @@ class LockstepAdvisor:
         advice = self.core.on_state(flight, engine_failed)
         if first_failure:
             stood = self.advice_at_failure = self.core.failure_advice
-            power = (self.power_before_failure_hp if math.isfinite(self.power_before_failure_hp)
-                     else flight.power_required_hp)
-            self.response.begin(self.core.failure_state, stood.action, self.core.failure_aircraft(), power,
-                                f" ({stood.reason_detail})")
+            self.response.begin(self.core.failure_state, stood.action, self.core.failure_aircraft(),
+                                self.power_before_failure_hp, f" ({stood.reason_detail})")
         elif not engine_failed and not self.core.engine_failed:
             self.power_before_failure_hp = flight.power_required_hp
         active = None

@@ -159,9 +159,8 @@ class AdvisorSession:
             stood, aircraft, failed = self.core.failure_advice, self.core.failure_aircraft(), self.core.failure_state
         response = FailureResponse(self.plan, config.runway_available_ft, config.response_settings, time.monotonic,
                                    self._send_replan)
-        power = power_before_hp if math.isfinite(power_before_hp) else failed.power_required_hp
         self.response = response  # before begin: a lost planner settles it at once
-        response.begin(failed, stood.action, aircraft, power, f" ({stood.reason_detail})")
+        response.begin(failed, stood.action, aircraft, power_before_hp, f" ({stood.reason_detail})")
         self._failure_started(response, where)
 
     def _send_replan(self, request: ReplanRequest) -> None:
