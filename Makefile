@@ -34,8 +34,10 @@ interfaces: $(PIP_STAMP)
 	$(BIN)/python msg_defs/build_interfaces.py
 	touch $(STAMP)
 
+# the tests on TEST_JOBS workers (pytest-xdist), each test file on one worker (its module fixtures start once)
+TEST_JOBS ?= 2
 test: $(STAMP)
-	$(BIN)/python -m pytest -q test
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadfile test
 
 # The ROS 2 scenario: simulator, advisor and recorder nodes as processes, an engine failure at 10 ft;
 # the bag goes to bags/, the logs, timeline (demo.json) and figure (demo.png) to out/demo/.

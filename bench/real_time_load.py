@@ -7,7 +7,8 @@ or the advisor was behind), states never answered, what-if answer age p50 / p99 
 climb) among the advisories that used one, the re-plan latency and source (a FALLBACK for lateness is a
 deadline miss), and the advisory latency.
 Targets beside two CPU-bound processes: no genuine state refused; the re-plan within the 1 s pilot delay;
-what-if age p99 at most 500 ms.
+what-if age p99 at most 500 ms; no what-if figure shown older than its validity (advice.WHATIF_MAX_AGE_S).
+The re-plan over 50 failures: bench/replan_under_load.py.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ FAILURE_HEIGHT_FT = 30.0
 
 
 def one_run(folder: Path) -> dict:
+    from tiltrotor_advisor.advisory.advice import WHATIF_MAX_AGE_S
     from tiltrotor_advisor.launch import run_demo
     from tiltrotor_advisor.recording.bag_analysis import analyze
     from tiltrotor_advisor.recording.bag_reader import read_bag
@@ -42,11 +44,12 @@ def one_run(folder: Path) -> dict:
     unanswered = sum(1 for t in np.round(states["time_s"], 6) if t not in answered)
     ok = (advisories["status"] == codes.value(codes.statuses, "OK")) & ~advisories["engine_failed"].astype(bool)
     whatif = codes.value(codes.runway_sources, "WHATIF")
-    ages = {}
+    ages, too_old = {}, 0
     liftoff = _liftoff_time(states, codes)
     for problem in ("cto", "rto"):
         used = ok & (advisories[f"{problem}_source"] == whatif)
         age_ms = 1e3 * np.asarray(advisories[f"{problem}_whatif_age_s"])
+        too_old += int(np.sum(used & (age_ms > 1e3 * WHATIF_MAX_AGE_S)))
         for phase, mask in (("ground", np.asarray(advisories["state_time_s"]) < liftoff),
                             ("climb", np.asarray(advisories["state_time_s"]) >= liftoff)):
             values = age_ms[used & mask]
@@ -58,7 +61,8 @@ def one_run(folder: Path) -> dict:
     return {"statuses": dict(statuses), "not_ok_why": dict(details), "states": int(len(states["time_s"])),
             "states_unanswered": unanswered,
             "states_refused": int(advisories["states_rejected"].max()) if len(advisories["status"]) else 0,
-            "whatif_age": ages, "replan_latency_ms": active["replan_latency_ms"], "replan_source": active["source"],
+            "whatif_age": ages, "whatif_shown_older_than_validity": too_old,
+            "replan_latency_ms": active["replan_latency_ms"], "replan_source": active["source"],
             "deadline_missed": bool(plan_detail) or active["source"] == "FALLBACK",
             "advisory_latency_ms": result["advisory_latency"], "runway_used_ft": result["runway"]["used_ft"]}
 
@@ -91,7 +95,8 @@ def main(runs: int = 1) -> dict:
         "no_state_refused": all(row["states_refused"] == 0 for row in loaded),
         "replan_within_pilot_delay": all(row["replan_latency_ms"] is not None and row["replan_latency_ms"] <
                                          REPLAN_TARGET_MS and not row["deadline_missed"] for row in loaded),
-        "whatif_age_p99_met": bool(ages) and max(ages) <= AGE_P99_TARGET_MS}
+        "whatif_age_p99_met": bool(ages) and max(ages) <= AGE_P99_TARGET_MS,
+        "no_whatif_shown_older_than_validity": all(row["whatif_shown_older_than_validity"] == 0 for row in loaded)}
     print(json.dumps(figures["targets_under_load"]))
     return figures
 

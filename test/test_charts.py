@@ -60,25 +60,18 @@ def test_charts_bad_input_is_refused_before_any_solve(argv, message, capsys, tmp
     assert not list(tmp_path.iterdir())
 
 
-def test_charts_command_solves_a_point_and_a_maximum_weight(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "charts", "--weights", "14000",
-                           "--ambient", "0:isa", "--runways", "800", "--jobs", "1", "--out", str(tmp_path)],
-                          capture_output=True, text=True, env=ENV, timeout=1200)
-    assert done.returncode == 0, done.stderr
-    data = json.loads((tmp_path / "charts.json").read_text())
+def _check_point_and_maximum_weight(data: dict, runway_ft: float) -> None:
+    """The chart's point is solved and fits; its maximum weight fits the runway and 25 lb more does not (to the
+    tolerance of the search), and it is one of the weights that fit, never a root estimate beyond the runway."""
     point, limit = data["points"][0], data["maximum_weight"][0]
-    assert point["status"] == "solved" and point["field_length_required_ft"] < 800.0
+    assert point["status"] == "solved" and point["field_length_required_ft"] < runway_ft
     assert limit["status"] == "solved" and 14000.0 < limit["maximum_weight_lb"] < 16000.0
-    # the maximum weight's field length fits the runway, 25 lb more does not (to the tolerance of the search)
     evaluations = {float(w): v for w, v in limit["evaluations"].items()}
-    fitting = [w for w, v in evaluations.items() if v is not None and v <= 800.0]
-    failing = [w for w, v in evaluations.items() if v is None or v > 800.0]
+    fitting = [w for w, v in evaluations.items() if v is not None and v <= runway_ft]
+    failing = [w for w, v in evaluations.items() if v is None or v > runway_ft]
     assert max(fitting) <= limit["maximum_weight_lb"] + 25.0 and min(failing) >= limit["maximum_weight_lb"] - 25.0
-    # and it is one of the weights that fit, never a root estimate beyond the runway
     assert round(limit["maximum_weight_lb"]) in fitting and round(limit["first_weight_not_fitting_lb"]) in failing
     assert 0.0 < limit["first_weight_not_fitting_lb"] - limit["maximum_weight_lb"] <= 2 * 25.0
-    assert "| 800 |" in (tmp_path / "charts.md").read_text()
-    assert (tmp_path / "charts.png").stat().st_size > 10_000
 
 
 def test_the_regulatory_wind_factoring_is_25_105_d_1():
@@ -96,15 +89,18 @@ def test_charts_bad_winds_are_refused_before_any_solve(argv, message, capsys, tm
     assert not list(tmp_path.iterdir())
 
 
-def test_charts_wind_correction_end_to_end(tmp_path):
-    """One weight, one ambient, one runway, a reported 10 kn headwind factored to 5 kn: the wind-correction
-    tables and panels beside the base chart, and a headwind that shortens the field length and raises the
-    maximum weight."""
+def test_charts_end_to_end_a_point_its_maximum_weight_and_the_wind_correction(tmp_path):
+    """One weight, one ambient, one runway, a reported 10 kn headwind factored to 5 kn: the base chart's point
+    and maximum weight (the calm one), the wind-correction tables and panels beside it, and a headwind that
+    shortens the field length and raises the maximum weight.  (One run for all: each chart solves a TDP and a
+    maximum-weight search, about a minute.)"""
     done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "charts", "--weights", "14000",
                            "--ambient", "0:isa", "--runways", "800", "--winds", "10", "--wind-factoring", "--jobs",
                            "2", "--out", str(tmp_path)], capture_output=True, text=True, env=ENV, timeout=1200)
     assert done.returncode == 0, done.stderr
     data = json.loads((tmp_path / "charts.json").read_text())
+    _check_point_and_maximum_weight(data, 800.0)
+    assert "| 800 |" in (tmp_path / "charts.md").read_text()
     wind = data["wind_correction"]
     assert wind["reported_winds_kn"] == [0.0, 10.0] and wind["winds_used_kn"] == [0.0, 5.0] and wind["factoring"]
     by_wind = {p["wind_kn"]: p for p in wind["points"]}

@@ -34,16 +34,34 @@ def ros(tmp_path_factory):
     rclpy.shutdown()
 
 
-def call(collector, service_type, name, request, timeout_s=120.0):
-    client = collector.node.create_client(service_type, name)
-    assert client.wait_for_service(timeout_sec=30.0), f"no {name} service"
-    future = client.call_async(request)
+RESEND_S = 5.0  # an idempotent request unanswered this long is sent again (see ``call``)
+
+
+def service_client(collector, service_type, name):
+    """The collector's client of the service ``name``, made (and the service waited for) on first use."""
+    clients = collector.__dict__.setdefault("service_clients", {})
+    if name not in clients:
+        clients[name] = collector.node.create_client(service_type, name)
+        assert clients[name].wait_for_service(timeout_sec=30.0), f"no {name} service"
+    return clients[name]
+
+
+def call(collector, service_type, name, request, timeout_s=120.0, idempotent=True):
+    """The service's response.  The client is made once per collector and name.  Fast DDS drops a response
+    when the server has not yet discovered the client's response reader ("failed to send response (timeout):
+    client will not receive response", rmw_fastrtps#706): likely for a new client on a busy machine.  So an
+    idempotent request (a get, a parameter set) is sent again every RESEND_S; a lifecycle transition is not
+    (a test makes that client early, so that it is discovered by the time of its first request)."""
+    client = service_client(collector, service_type, name)
     deadline = time.monotonic() + timeout_s
-    while not future.done() and time.monotonic() < deadline:
-        time.sleep(0.01)
-    assert future.done(), f"{name} did not answer within {timeout_s:g} s"
-    collector.node.destroy_client(client)
-    return future.result()
+    while time.monotonic() < deadline:
+        future = client.call_async(request)
+        resend_at = time.monotonic() + RESEND_S if idempotent else deadline
+        while not future.done() and time.monotonic() < min(deadline, resend_at):
+            time.sleep(0.01)
+        if future.done():
+            return future.result()
+    raise AssertionError(f"{name} did not answer within {timeout_s:g} s")
 
 
 def lifecycle_state(collector) -> str:
@@ -52,7 +70,8 @@ def lifecycle_state(collector) -> str:
 
 def transition(collector, transition_id) -> bool:
     return call(collector, ChangeState, f"{NODE}/change_state",
-                ChangeState.Request(transition=Transition(id=transition_id)), timeout_s=300.0).success
+                ChangeState.Request(transition=Transition(id=transition_id)), timeout_s=300.0,
+                idempotent=False).success
 
 
 def set_parameter(collector, name, value: float):
@@ -93,6 +112,7 @@ def test_the_lifecycle_through_its_services(ros):
         return ground_state(0.0, 0.0, clock[0])
 
     try:
+        service_client(collector, ChangeState, f"{NODE}/change_state")  # discovered while get_state is asked
         assert lifecycle_state(collector) == "unconfigured"
         assert answer(collector, state()) is None  # not configured: no advice
         assert transition(collector, Transition.TRANSITION_CONFIGURE)  # the plan: computed (or read) now

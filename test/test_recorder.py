@@ -22,11 +22,11 @@ from mcap_ros2.decoder import DecoderFactory
 from rosbags.highlevel import AnyReader
 
 from tiltrotor_advisor.recording.recovery import recover_bag
-from tiltrotor_advisor.launch import ros_environment
+from tiltrotor_advisor.launch import private_domain_ids, ros_environment
 
 RECORDER = Path(sys.executable).with_name("recorder_node")
 PUBLISHER = Path(__file__).with_name("publisher_tiltrotor.py")
-DOMAIN_IDS = random.sample(range(100, 200), 20)  # one per test, so that lingering processes never cross
+DOMAIN_IDS = random.sample(private_domain_ids(), 20)  # one per test, so that lingering processes never cross
 LATCHED_TOPICS = [f"/tiltrotor/reference/{name}{suffix}" for name in ("cto", "rto", "active")
                   for suffix in ("", "_path")]
 

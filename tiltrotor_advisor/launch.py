@@ -21,11 +21,28 @@ from pathlib import Path
 NODES = ("recorder", "advisor", "simulator")
 
 
+DOMAIN_IDS_VARIABLE = "TILTROTOR_DOMAIN_IDS"  # "LOW-HIGH": where a private domain is drawn (default 100-199)
+
+
+def private_domain_ids() -> range:
+    """The domain IDs a private domain is drawn from: TILTROTOR_DOMAIN_IDS ("LOW-HIGH", inclusive), else
+    100-199.  Runs side by side (the test workers) give each its own slice, so that they never share one."""
+    text = os.environ.get(DOMAIN_IDS_VARIABLE, "100-199")
+    try:
+        low, high = (int(part) for part in text.split("-"))
+    except ValueError:
+        low = high = -1
+    if not 0 <= low <= high <= 232:
+        raise ValueError(f"{DOMAIN_IDS_VARIABLE} = {text!r} is not valid: LOW-HIGH, 0 <= LOW <= HIGH <= 232")
+    return range(low, high + 1)
+
+
 def ros_environment(domain_id: int | None = None) -> dict:
-    """This process's environment with DDS kept on this machine, on a private domain."""
+    """This process's environment with DDS kept on this machine, on a private domain (drawn from
+    ``private_domain_ids`` unless given)."""
     environment = dict(os.environ)
     environment["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    environment["ROS_DOMAIN_ID"] = str(domain_id if domain_id is not None else random.randint(100, 199))
+    environment["ROS_DOMAIN_ID"] = str(domain_id if domain_id is not None else random.choice(private_domain_ids()))
     environment.setdefault("PYTHONUNBUFFERED", "1")
     return environment
 

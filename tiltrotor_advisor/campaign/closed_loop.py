@@ -68,10 +68,11 @@ def flight_state(simulated) -> FlightState:
 
 def fly(plan: DecisionPlan, runway_available_ft: float, actual_params: Parameters,
         actual_procedure: TakeoffProcedure, failure: FailureTrigger | None, cadence: Cadence = Cadence(),
-        oracle: bool = True, settings: ResponseSettings = ResponseSettings()) -> RunOutcome:
-    """Fly one takeoff (see the module docstring)."""
+        oracle: bool = True, settings: ResponseSettings = ResponseSettings(),
+        planners: InProcessPlanners | None = None) -> RunOutcome:
+    """Fly one takeoff (see the module docstring); ``planners`` default to a fresh InProcessPlanners."""
     simulation = TakeoffSimulation(actual_params, actual_procedure, failure, plan.governor)
-    advisor = LockstepAdvisor(plan, runway_available_ft, InProcessPlanners(plan), settings, cadence)
+    advisor = LockstepAdvisor(plan, runway_available_ft, planners or InProcessPlanners(plan), settings, cadence)
     outcome = RunOutcome({}, None, None, None)
     simulated = simulation.state
     step = advisor.on_state(flight_state(simulated), False)
