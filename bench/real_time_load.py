@@ -73,9 +73,14 @@ def _liftoff_time(states, codes) -> float:
     return float(states["time_s"][airborne[0]]) if airborne.size else float("inf")
 
 
-def main(runs: int = 1) -> dict:
+CONDITIONS = {"idle": 0, "beside two CPU-bound processes": 2}
+
+
+def main(runs: int = 1, loaded_only: bool = False) -> dict:
     figures = {}
-    for condition, burners in (("idle", 0), ("beside two CPU-bound processes", 2)):
+    for condition, burners in CONDITIONS.items():
+        if loaded_only and not burners:
+            continue
         rows = []
         for _ in range(runs):
             load = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(burners)]
@@ -104,4 +109,6 @@ def main(runs: int = 1) -> dict:
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=1, metavar="N")
-    main(parser.parse_args().runs)
+    parser.add_argument("--loaded-only", action="store_true", help="only beside the two CPU-bound processes")
+    arguments = parser.parse_args()
+    main(arguments.runs, arguments.loaded_only)

@@ -13,8 +13,9 @@ the advisor (bench/ros_latency.py: about 1 ms idle) and the node's own callback;
 flies the whole node.
 
 Reported per condition: the re-plan latency p50 / p95 / max, how many were within replan_timeout_s (0.8 s,
-the advisor's deadline before the fallback) and within the 1 s pilot delay, the statuses, and how many also
-solved the other action (the chosen one did not fit).
+the advisor's deadline before the fallback) and within the 1 s pilot delay, the statuses, how many also
+solved the other action (the chosen one did not fit), and the same by kind (CTO or RTO, on the ground or in the
+air).
 """
 
 from __future__ import annotations
@@ -74,7 +75,7 @@ def measure(plan, requests: list) -> dict:
             latency_s = time.monotonic() - started
             for worker in whatifs:
                 _wait(worker, "answer", 60.0)
-            rows.append({"latency_s": latency_s, "what": what,
+            rows.append({"latency_s": latency_s, "what": what, "problem": getattr(result, "problem", "?"),
                          "status": getattr(result, "status", str(result)),
                          "solved_both": getattr(result, "alternative", None) is not None,
                          "distance_ft": request.flight.distance_ft, "on_ground": request.on_ground})
@@ -95,7 +96,9 @@ def _wait(worker, what: str, timeout_s: float):
     return ("timeout", None)
 
 
-def summary(rows: list) -> dict:
+def summary(rows: list, by_kind: bool = True) -> dict:
+    """The latencies and counts of ``rows``, and the same for each kind of re-plan (the problem solved, on the
+    ground or in the air: a ground RTO is analytic, about 2 ms; the others are solves)."""
     latencies = np.array([row["latency_s"] for row in rows])
     statuses: dict = {}
     for row in rows:
@@ -105,7 +108,13 @@ def summary(rows: list) -> dict:
             "latency_max_ms": 1e3 * float(latencies.max()),
             "within_replan_timeout": int(np.sum(latencies < REPLAN_TIMEOUT_S)),
             "within_pilot_delay": int(np.sum(latencies < PILOT_DELAY_S)),
-            "statuses": statuses, "solved_both_actions": int(sum(row["solved_both"] for row in rows))}
+            "statuses": statuses, "solved_both_actions": int(sum(row["solved_both"] for row in rows)),
+            **({"by_kind": {kind: summary([r for r in rows if _kind(r) == kind], False)
+                            for kind in sorted({_kind(r) for r in rows})}} if by_kind else {})}
+
+
+def _kind(row: dict) -> str:
+    return f"{row['problem']} {'on the ground' if row['on_ground'] else 'in the air'}"
 
 
 def main(failures: int = 50, seed: int = 1) -> dict:

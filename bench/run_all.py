@@ -16,6 +16,7 @@ import liftoff_envelope
 import campaign_through_nodes
 import campaign_seeds
 import real_time_load
+import replan_under_load
 import charts_speed
 
 
@@ -33,6 +34,7 @@ def main() -> None:
     results["campaign_through_nodes"] = campaign_through_nodes.main()
     results["campaign_seeds"] = campaign_seeds.main()
     results["real_time_load"] = real_time_load.main()
+    results["replan_under_load"] = replan_under_load.main()
     results["charts_speed"] = charts_speed.main()
     Path(__file__).with_name("results.json").write_text(json.dumps(results, indent=2, default=str))
     print("wrote bench/results.json")

@@ -110,3 +110,17 @@ def test_an_authenticated_demo_signs_everything_and_the_bag_shows_it(tmp_path):
     done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "analyze", result["run"]["bag"],
                            "--auth-key-file", str(other)], capture_output=True, text=True, timeout=300)
     assert done.returncode == 2 and "readable by group or others" in done.stderr and str(other) in done.stderr
+
+
+def test_private_domains_are_drawn_from_the_slice_given_and_a_bad_slice_is_named(monkeypatch):
+    from tiltrotor_advisor.launch import DOMAIN_IDS_VARIABLE, private_domain_ids
+    monkeypatch.setenv(DOMAIN_IDS_VARIABLE, "150-154")
+    assert private_domain_ids() == range(150, 155)
+    assert {int(ros_environment()["ROS_DOMAIN_ID"]) for _ in range(50)} <= set(range(150, 155))
+    assert ros_environment(7)["ROS_DOMAIN_ID"] == "7"
+    assert ros_environment()["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    for bad in ("150", "160-150", "200-300", "a-b"):
+        monkeypatch.setenv(DOMAIN_IDS_VARIABLE, bad)
+        with pytest.raises(ValueError, match=f"TILTROTOR_DOMAIN_IDS = '{bad}' is not valid: LOW-HIGH, 0 <= LOW <= "
+                                             "HIGH <= 232"):
+            private_domain_ids()
