@@ -33,8 +33,8 @@ tiltrotor_advisor:
     lockstep_cto_latency_s: 0.04    # lockstep: simulated time after its state when a CTO what-if answer is used
     lockstep_rto_latency_s: 0.1     # lockstep: the same for an RTO what-if answer
     lockstep_replan_latency_s: 0.1  # lockstep: simulated time after the failure when the re-plan is used
-    lockstep_wait_s: 30.0           # lockstep: the longest (wall clock) a state waits for an answer that is due
-    worker_hang_s: 5.0              # a what-if or re-plan process silent this long on a request is killed and restarted
+    lockstep_wait_s: 30.0           # lockstep: STALE only after this long (wall clock) without a state
+    worker_hang_s: 5.0              # a process on a request that uses no CPU (and is not runnable) this long is restarted
     state_topic: "/tiltrotor/state"
     advisory_topic: "/tiltrotor/advisory"
     reference_prefix: "/tiltrotor/reference"

@@ -261,12 +261,14 @@ def test_full_disk_mid_run_exits_1_and_keeps_the_finished_chunks(ros, tmp_path):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
 
-    pub = publisher(ros, 100_000, "--rate", "500", "--depth", "1000",  # about 0.3 MB/s
+    # about 0.06 MB/s: the 1000-deep queues hold 10 s, so that a recorder starved by a busy machine catches up
+    # instead of losing messages before the disk is full (what this test is about)
+    pub = publisher(ros, 100_000, "--rate", "100", "--depth", "1000",
                     "--match", "/tiltrotor/state", "/tiltrotor/advisory")
     rec = recorder(ros, tmp_path, "full", "compression:=none", "chunk_size_bytes:=16384",
                    "topics:=['/tiltrotor/state', '/tiltrotor/advisory']", preexec_fn=file_size_limit)
     pub.wait_for("streaming", 60)
-    assert rec.exit_code() == 1, rec.output  # it stops by itself when the file is full
+    assert rec.exit_code(timeout_s=120) == 1, rec.output  # it stops by itself when the file is full
     pub.stop()
 
     mcap_path = tmp_path / "full" / "full_0.mcap"

@@ -24,12 +24,12 @@ from ..takeoff.pilot_delay import initial_condition
 from ..takeoff.procedure import TakeoffProcedure
 from .plan import compute_plan
 from .whatif import WHATIF_MAX_ITERATIONS, Aircraft, FailureAnswer, FlightState, solve_failure_at
-from .worker_process import WorkerProcess, requests
+from .worker_process import Progress, WorkerProcess, requests
 
 # the workers' scheduling priority below the nodes' (nice 10 of 19): a what-if answer is best effort, the
 # advisory for every state is not
 NICENESS = 10
-HANG_S = 5.0  # a what-if request unanswered this long (wall clock) is a hung worker: its solves take 0.03-0.3 s
+HANG_S = 5.0  # a worker with a request outstanding that uses no CPU this long hangs (worker_process.Progress)
 MAX_RESTARTS = 3  # a worker that dies more often than this is given up (the plan answers for it)
 
 
@@ -42,8 +42,8 @@ def _nominal_failure_state(procedure: TakeoffProcedure, params: Parameters) -> F
 
 
 def _serve(connection, problem: str, params: Parameters, procedure: TakeoffProcedure, governor: str,
-           max_iterations: int) -> None:
-    os.nice(NICENESS)  # the state callback, the simulator and the recorder come first
+           max_iterations: int, niceness: int = NICENESS) -> None:
+    os.nice(niceness)  # real time: the state callback, the simulator and the recorder come first
     try:
         if connection.recv() != "load":  # None: closed before the plan was there
             return
@@ -71,12 +71,14 @@ class WhatIfProcess(WorkerProcess):
     answers (the cap is the lower of the request's and the worker's own)."""
 
     def __init__(self, problem: str, params: Parameters, procedure: TakeoffProcedure = TakeoffProcedure(),
-                 governor: str = "off", max_iterations: int = WHATIF_MAX_ITERATIONS):
-        super().__init__(_serve, (problem, params, procedure, governor, max_iterations), f"tiltrotor_whatif_{problem}")
+                 governor: str = "off", max_iterations: int = WHATIF_MAX_ITERATIONS, niceness: int = NICENESS):
+        super().__init__(_serve, (problem, params, procedure, governor, max_iterations, niceness),
+                         f"tiltrotor_whatif_{problem}")
         self.problem = problem
         self.ready = False
         self.busy = False
         self.busy_since = math.inf  # monotonic time of the request outstanding
+        self.progress: Progress | None = None  # of the request outstanding
         self.sent_state_time_s: float | None = None
         self.loaded = False
 
@@ -93,12 +95,13 @@ class WhatIfProcess(WorkerProcess):
         """A fresh worker (this one died or hangs); it loads the plan again if this one had."""
         super().restart()
         self.ready = self.busy = False
-        self.busy_since, self.sent_state_time_s = math.inf, None
+        self.busy_since, self.sent_state_time_s, self.progress = math.inf, None, None
         if self.loaded:
             self.load()
 
     def send(self, flight: FlightState, aircraft: Aircraft, max_iterations: int) -> None:
         self.busy, self.busy_since = True, time.monotonic()
+        self.progress = Progress(self.process.pid, self.busy_since)
         self.sent_state_time_s = flight.time_s
         self._connection.send((flight, aircraft, max_iterations))
 
@@ -108,7 +111,7 @@ class WhatIfProcess(WorkerProcess):
         if message is not None and message[0] == "ready":
             self.ready = True
         elif message is not None and message[0] in ("answer", "whatif_error"):
-            self.busy, self.busy_since = False, math.inf
+            self.busy, self.busy_since, self.progress = False, math.inf, None
         return message
 
 
@@ -118,13 +121,15 @@ class WhatIfPlanner:
     ``load`` once the plan is cached (waits until they are ready, ``ready_wait_s`` at most); ``serve``, off the
     state callback, passes their answers to the core and the core's latest state to every free worker
     (real time); ``collect`` only keeps each answer for ``answer`` (lockstep: the core asks).  A worker that
-    died, or has not answered a request within ``hang_s``, is killed and started anew (``restarts``), at most
+    died, or hangs on a request (no CPU used for ``hang_s``: worker_process.Progress), is killed and started anew
+    (``restarts``), at most
     ``max_restarts`` times; ``down`` says which are not answering now.  Both return the errors met."""
 
     def __init__(self, problems, params: Parameters, procedure: TakeoffProcedure, governor: str,
                  max_iterations: int = WHATIF_MAX_ITERATIONS, hang_s: float = HANG_S,
-                 max_restarts: int = MAX_RESTARTS):
-        self.workers = [WhatIfProcess(problem, params, procedure, governor, max_iterations) for problem in problems]
+                 max_restarts: int = MAX_RESTARTS, niceness: int = NICENESS):
+        self.workers = [WhatIfProcess(problem, params, procedure, governor, max_iterations, niceness)
+                        for problem in problems]
         self.hang_s, self.max_restarts = hang_s, max_restarts
         self.errors: list[str] = []
         self.restarts = 0
@@ -156,8 +161,9 @@ class WhatIfPlanner:
         return f"; restarted ({worker.starts - 1} of {self.max_restarts})"
 
     def _check_hung(self, worker: WhatIfProcess) -> str | None:
-        if worker.busy and time.monotonic() - worker.busy_since > self.hang_s:
-            error = (f"what-if {worker.problem} planner: no answer within {self.hang_s:g} s (hung)"
+        why = worker.progress.hung(self.hang_s, time.monotonic()) if worker.busy and worker.progress else None
+        if why is not None:
+            error = (f"what-if {worker.problem} planner: hung on its request ({why})"
                      + self._restart(worker))
             self.errors.append(error)
             return error

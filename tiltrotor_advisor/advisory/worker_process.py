@@ -5,11 +5,56 @@ returns its next message within a timeout, or ("exited", code) once it has died;
 (a None on the pipe), then terminates it if it has not within 2 s; ``restart`` kills it (a worker that died
 or hangs) and starts a fresh one with the same arguments.  In the worker, ``requests`` gives the node's
 messages until then.
+
+Whether a worker with a request outstanding hangs is decided by what it does, not by how long the machine
+takes (``Progress``): it hangs when it has neither used CPU nor been runnable for ``hang_s`` of wall time
+(stopped, deadlocked, blocked), or when one request has used RUNAWAY_CPU_S of CPU (a solve bounded by its
+iteration cap uses at most a few seconds).  A worker that waits for a core on a busy machine is runnable, so
+it is never taken for a hung one however long the wait.
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
+import time
+from pathlib import Path
+
+RUNAWAY_CPU_S = 30.0  # CPU seconds one request may use: the re-plan's two capped solves take about 2
+
+
+def cpu_seconds_and_state(pid: int) -> tuple[float, str] | None:
+    """The process's CPU time (user + system, s) and its state letter (R running or runnable, S sleeping, T
+    stopped, ...) from /proc/PID/stat (proc(5)); None once it is gone."""
+    try:
+        text = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return None
+    fields = text[text.rindex(")") + 2:].split()  # after the command name, which may hold spaces
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK"), fields[0]
+
+
+class Progress:
+    """Whether a worker works on its outstanding request (the module docstring's rule)."""
+
+    def __init__(self, pid: int, now: float):
+        sample = cpu_seconds_and_state(pid)
+        self.pid, self.started_cpu_s = pid, sample[0] if sample else 0.0
+        self.last_cpu_s, self.last_progress = self.started_cpu_s, now
+
+    def hung(self, hang_s: float, now: float) -> str | None:
+        """Why the worker hangs (None: it works, or waits for a core)."""
+        sample = cpu_seconds_and_state(self.pid)
+        if sample is None:
+            return None  # gone: receive reports the exit
+        cpu_s, state = sample
+        if cpu_s > self.last_cpu_s or state == "R":
+            self.last_cpu_s, self.last_progress = cpu_s, now
+        if cpu_s - self.started_cpu_s > RUNAWAY_CPU_S:
+            return f"{cpu_s - self.started_cpu_s:.0f} s of CPU on one request (runaway)"
+        if now - self.last_progress > hang_s:
+            return f"no CPU used for {now - self.last_progress:.1f} s (state {state})"
+        return None
 
 
 def requests(connection):

@@ -74,12 +74,15 @@ def declare_advisor_parameters(node) -> None:
         description="lockstep: simulated time after the failure state when the re-plan answer is used",
         **float_range(0.0, 10.0), **fixed))
     declare("lockstep_wait_s", LOCKSTEP_WAIT_S, ParameterDescriptor(
-        description="lockstep: the longest a state waits (wall clock) for an answer that is due; then the "
-                    "planner is taken as hung (restarted; the plan or the fallback answers)",
+        description="lockstep: STALE only after this long (wall clock) without a state (the simulator's own bound "
+                    "on its wait); an answer that is due is waited for until it comes or its process hangs "
+                    "(worker_hang_s)",
         **float_range(0.1, 3600.0), **fixed))
     declare("worker_hang_s", HANG_S, ParameterDescriptor(
-        description="a what-if or re-plan process that has not answered a request in this long (wall clock) is "
-                    "taken as hung: killed and started anew", **float_range(0.5, 600.0), **fixed))
+        description="a what-if or re-plan process with a request outstanding that has used no CPU and not been "
+                    "runnable for this long (wall clock: stopped, deadlocked) is taken as hung, as is one request "
+                    "using 30 s of CPU: killed and started anew (waiting for a core on a busy machine is not "
+                    "hanging)", **float_range(0.5, 600.0), **fixed))
     declare("autostart", True, ParameterDescriptor(
         description="configure and activate at start (false: wait for the lifecycle services)", **fixed))
 

@@ -25,7 +25,8 @@ from ..advisory.planner_process import PlannerProcess
 from ..advisory.replan import REPLAN_MAX_ITERATIONS, ReplanRequest, ReplanResult
 from ..advisory.takeoff_advisor import TakeoffAdvisor
 from ..advisory.whatif import WHATIF_MAX_ITERATIONS, FlightState
-from ..advisory.whatif_process import HANG_S, WhatIfPlanner
+from ..advisory.whatif_process import HANG_S, NICENESS, WhatIfPlanner
+from ..advisory.worker_process import Progress
 from ..model.parameters import Parameters
 from ..takeoff.procedure import TakeoffProcedure
 from ..takeoff.rules import PROBLEMS
@@ -33,7 +34,7 @@ from . import conversion
 
 SUBSCRIBER_WAIT_S = 10.0
 WHATIF_READY_WAIT_S = 120.0  # a first start compiles the model in each worker
-LOCKSTEP_WAIT_S = 30.0  # lockstep: the longest (wall clock) a state waits for an answer that is due
+LOCKSTEP_WAIT_S = 30.0  # lockstep: STALE only after this long (wall clock) without a state
 PLAN_STATUS = {REPLANNED: Advisory.PLAN_REPLANNED, FALLBACK: Advisory.PLAN_FALLBACK}
 
 
@@ -90,12 +91,15 @@ class AdvisorSession:
         self.planner = PlannerProcess(config.params, config.procedure, config.governor, config.replan_max_iterations)
         self.planner_up = False  # the planner has sent its plan (again, after a restart) and answers re-plans
         self.planner_busy_since = math.inf  # monotonic time of the re-plan request outstanding
+        self.planner_progress: Progress | None = None  # of the re-plan request outstanding
         self.planner_restarts = 0
         self.replan_answers: list = []  # lockstep: the planner's answers for the core to take
         self.replan_arrived = threading.Condition()
         # started now, so that their imports overlap the planning
+        # lockstep: the simulation waits for every what-if answer, so nothing is gained by lowering their priority
         self.whatif = WhatIfPlanner(PROBLEMS if config.whatif else (), config.params, config.procedure,
-                                    config.governor, config.whatif_max_iterations, config.worker_hang_s)
+                                    config.governor, config.whatif_max_iterations, config.worker_hang_s,
+                                    niceness=0 if config.lockstep else NICENESS)
         self.running = True
         self.listener = threading.Thread(target=self._listen, name="planner_listener", daemon=True)
         self.listener.start()
@@ -167,6 +171,7 @@ class AdvisorSession:
         if not self.planner_up:
             raise BrokenPipeError("the re-plan process is down (restarting)")
         self.planner_busy_since = time.monotonic()
+        self.planner_progress = Progress(self.planner.process.pid, self.planner_busy_since)
         self.planner.send(request)
 
     def _failure_started(self, response: FailureResponse, where: str) -> None:
@@ -209,7 +214,7 @@ class AdvisorSession:
     def whatif_answer(self, problem: str, wait: bool):
         if self.whatif.worker(problem) is None:
             raise LookupError(f"no what-if {problem} planner")
-        return self.whatif.answer(problem, self.config.lockstep_wait_s if wait else 0.0)
+        return self.whatif.answer(problem, math.inf if wait else 0.0)  # until it answers or hangs
 
     def submit_replan(self, request: ReplanRequest) -> None:
         with self.replan_arrived:
@@ -217,17 +222,15 @@ class AdvisorSession:
         self._send_replan(request)
 
     def replan_answer(self, wait: bool) -> ReplanResult | None:
-        deadline = time.monotonic() + (self.config.lockstep_wait_s if wait else 0.0)
+        """The re-plan's answer; with ``wait``, until it comes or the process is lost (it died, or hangs: the
+        listener's Progress check restarts it)."""
         with self.replan_arrived:
             while not self.replan_answers:
                 if not self.planner_up:
                     raise LookupError("the re-plan process was lost before it answered")
-                left = deadline - time.monotonic()
-                if left <= 0.0:
-                    self._restart_planner(f"no re-plan within lockstep_wait_s = {self.config.lockstep_wait_s:g} s")
-                    raise LookupError(f"no re-plan within lockstep_wait_s = {self.config.lockstep_wait_s:g} s "
-                                      "(the process hangs: restarted)")
-                self.replan_arrived.wait(min(left, 0.05))
+                if not wait:
+                    return None
+                self.replan_arrived.wait(0.05)
             return self.replan_answers.pop(0)
 
     # --- the listener ----------------------------------------------------------------------------------
@@ -253,9 +256,9 @@ class AdvisorSession:
             response = self.response
             if response is not None and not response.answered and (active := response.poll()) is not None:
                 self._settled(active)
-            if (self.planner_up and math.isfinite(self.planner_busy_since)
-                    and time.monotonic() - self.planner_busy_since > self.config.worker_hang_s):
-                self._restart_planner(f"no re-plan answer within {self.config.worker_hang_s:g} s (hung)")
+            if self.planner_up and math.isfinite(self.planner_busy_since) and self.planner_progress is not None \
+                    and (why := self.planner_progress.hung(self.config.worker_hang_s, time.monotonic())):
+                self._restart_planner(f"hung on the re-plan ({why})")
             if message is None:
                 continue
             what, payload = message
