@@ -30,13 +30,13 @@ def main(seeds=(1, 2, 3, 4, 5), runs: int = 200, jobs: int = 2) -> dict:
         out = ROOT / "out" / f"campaign_seed_{seed}_{runs}"
         command = [sys.executable, "-m", "tiltrotor_advisor.cli", "campaign", "--runs", str(runs), "--seed",
                    str(seed), "--jobs", str(jobs), "--out", str(out), "--json"]
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                                cwd=ROOT).stdout.strip()  # the code the campaign's processes import now
         done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT)
         if not done.stdout.strip():
             raise RuntimeError(f"the campaign of seed {seed} failed:\n{done.stderr[-3000:]}")
         summary = json.loads(done.stdout)
         p95 = summary["runway_error_pct"]["p95"]
-        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                                cwd=ROOT).stdout.strip()
         row = {"seed": seed, "commit": commit, **summary, "unsafe_met": summary["unsafe_while_other_safe"] == 0,
                "error_met": p95 is not None and p95 <= ERROR_P95_TARGET_PCT}
         rows.append(row)
