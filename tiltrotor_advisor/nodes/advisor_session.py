@@ -256,7 +256,9 @@ class AdvisorSession:
             response = self.response
             if response is not None and not response.answered and (active := response.poll()) is not None:
                 self._settled(active)
-            if self.planner_up and math.isfinite(self.planner_busy_since) and self.planner_progress is not None \
+            # (not when a message came: it may be the answer, sent while this thread waited for a core)
+            if message is None and self.planner_up and math.isfinite(self.planner_busy_since) \
+                    and self.planner_progress is not None \
                     and (why := self.planner_progress.hung(self.config.worker_hang_s, time.monotonic())):
                 self._restart_planner(f"hung on the re-plan ({why})")
             if message is None:
