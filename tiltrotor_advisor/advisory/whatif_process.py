@@ -12,7 +12,6 @@ trajectories: the advisory needs the runway, the status and the state it was sol
 
 from __future__ import annotations
 
-import math
 import os
 import threading
 import time
@@ -77,7 +76,6 @@ class WhatIfProcess(WorkerProcess):
         self.problem = problem
         self.ready = False
         self.busy = False
-        self.busy_since = math.inf  # monotonic time of the request outstanding
         self.progress: Progress | None = None  # of the request outstanding
         self.sent_state_time_s: float | None = None
         self.loaded = False
@@ -95,13 +93,12 @@ class WhatIfProcess(WorkerProcess):
         """A fresh worker (this one died or hangs); it loads the plan again if this one had."""
         super().restart()
         self.ready = self.busy = False
-        self.busy_since, self.sent_state_time_s, self.progress = math.inf, None, None
+        self.sent_state_time_s, self.progress = None, None
         if self.loaded:
             self.load()
 
     def send(self, flight: FlightState, aircraft: Aircraft, max_iterations: int) -> None:
-        self.busy, self.busy_since = True, time.monotonic()
-        self.progress = Progress(self.process.pid, self.busy_since)
+        self.busy, self.progress = True, Progress(self.process.pid, time.monotonic())
         self.sent_state_time_s = flight.time_s
         self._connection.send((flight, aircraft, max_iterations))
 
@@ -111,7 +108,7 @@ class WhatIfProcess(WorkerProcess):
         if message is not None and message[0] == "ready":
             self.ready = True
         elif message is not None and message[0] in ("answer", "whatif_error"):
-            self.busy, self.busy_since, self.progress = False, math.inf, None
+            self.busy, self.progress = False, None
         return message
 
 

@@ -90,8 +90,7 @@ class AdvisorSession:
         self.settled: ActiveReference | None = None  # what the failure response settled on, once published
         self.planner = PlannerProcess(config.params, config.procedure, config.governor, config.replan_max_iterations)
         self.planner_up = False  # the planner has sent its plan (again, after a restart) and answers re-plans
-        self.planner_busy_since = math.inf  # monotonic time of the re-plan request outstanding
-        self.planner_progress: Progress | None = None  # of the re-plan request outstanding
+        self.planner_progress: Progress | None = None  # of the re-plan request outstanding (None: none)
         self.planner_restarts = 0
         self.replan_answers: list = []  # lockstep: the planner's answers for the core to take
         self.replan_arrived = threading.Condition()
@@ -170,8 +169,7 @@ class AdvisorSession:
     def _send_replan(self, request: ReplanRequest) -> None:
         if not self.planner_up:
             raise BrokenPipeError("the re-plan process is down (restarting)")
-        self.planner_busy_since = time.monotonic()
-        self.planner_progress = Progress(self.planner.process.pid, self.planner_busy_since)
+        self.planner_progress = Progress(self.planner.process.pid, time.monotonic())
         self.planner.send(request)
 
     def _failure_started(self, response: FailureResponse, where: str) -> None:
@@ -257,8 +255,7 @@ class AdvisorSession:
             if response is not None and not response.answered and (active := response.poll()) is not None:
                 self._settled(active)
             # (not when a message came: it may be the answer, sent while this thread waited for a core)
-            if message is None and self.planner_up and math.isfinite(self.planner_busy_since) \
-                    and self.planner_progress is not None \
+            if message is None and self.planner_up and self.planner_progress is not None \
                     and (why := self.planner_progress.hung(self.config.worker_hang_s, time.monotonic())):
                 self._restart_planner(f"hung on the re-plan ({why})")
             if message is None:
@@ -267,7 +264,7 @@ class AdvisorSession:
             if what == "plan":
                 self._install(payload)
             elif what == "replanned":
-                self.planner_busy_since = math.inf
+                self.planner_progress = None
                 self._replanned(payload)
             elif what in ("error", "replan_error", "exited"):
                 self._planner_error(what, payload)
@@ -284,14 +281,14 @@ class AdvisorSession:
             self.ready.set()
             return
         if what == "replan_error":
-            self.planner_busy_since = math.inf
+            self.planner_progress = None
             self._lost(detail)
         elif what in ("exited", "error") and self.running:
             self._restart_planner(detail)
 
     def _restart_planner(self, why: str) -> None:
         self.planner_up = False
-        self.planner_busy_since = math.inf
+        self.planner_progress = None
         self._lost(f"the re-plan process {why}")
         if not self.running:
             return
