@@ -16,8 +16,8 @@ checks, in order (the first that fails is the answer):
    status differs from that state's (news is never too frequent), or it stands still at the time of the
    state received before it: the simulator ends a takeoff at the event inside a step (the screen height, the
    stop), possibly 1 ms after the last tick, and then holds that state; the event state may be refused, the
-   hold is used (`tiltrotor demo --failure-height none --actual acceleration_g=0.1815` had all 26 refused).  The same time with a new
-   sequence is a source standing still (the simulator at brake release) and is used.  Backwards and jumps
+   hold is used (`tiltrotor demo --failure-height none --actual acceleration_g=0.1815` had all 26 refused).
+   The same time with a new sequence is a source standing still (the simulator at brake release) and is used.  Backwards and jumps
    are judged against the previous state *received* (with a time in range), not the last *used*: one stray
    state (a time far ahead) costs it and the next state, never a lock-out of the genuine stream;
 5. without a key, more than one publisher on the state topic: the state is used but the source is not

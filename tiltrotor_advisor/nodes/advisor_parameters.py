@@ -11,6 +11,7 @@ from ..advisory.lockstep import CTO_LATENCY_S, REPLAN_LATENCY_S, RTO_LATENCY_S, 
 from ..advisory.replan import REPLAN_MAX_ITERATIONS
 from ..advisory.whatif import WHATIF_MAX_ITERATIONS
 from ..advisory.whatif_process import HANG_S
+from ..advisory.worker_process import RUNAWAY_CPU_S
 from .advisor_session import LOCKSTEP_WAIT_S, SUBSCRIBER_WAIT_S, AdvisorConfig
 from .declared import MODEL_PARAMETERS, declare_model, float_range, integer_range, model_from
 
@@ -81,8 +82,8 @@ def declare_advisor_parameters(node) -> None:
     declare("worker_hang_s", HANG_S, ParameterDescriptor(
         description="a what-if or re-plan process with a request outstanding that has used no CPU and not been "
                     "runnable for this long (wall clock: stopped, deadlocked) is taken as hung, as is one request "
-                    "using 30 s of CPU: killed and started anew (waiting for a core on a busy machine is not "
-                    "hanging)", **float_range(0.5, 600.0), **fixed))
+                    f"using {RUNAWAY_CPU_S:g} s of CPU: killed and started anew (waiting for a core on a busy "
+                    "machine is not hanging)", **float_range(0.5, 600.0), **fixed))
     declare("autostart", True, ParameterDescriptor(
         description="configure and activate at start (false: wait for the lifecycle services)", **fixed))
 
