@@ -1,7 +1,9 @@
 """Wall time of the default `tiltrotor charts --jobs 2`, from nothing (a fresh output folder): decision
-analyses, maximum-weight evaluations, and whether the tables are the ones in docs/charts.md.
+analyses, maximum-weight evaluations, and whether the tables are the ones in docs/charts.md.  Then the
+wind correction end to end (moved here from the tests for time): one weight, one runway, a reported 10 kn
+headwind factored to 5 kn; a headwind shortens the field length and raises the maximum weight.
 
-Run: .venv/bin/python bench/charts_speed.py   (about 5 min; part of `make bench`)
+Run: .venv/bin/python bench/charts_speed.py   (about 10 min; part of `make bench`)
 Target (issue 15): the default charts under 5 minutes with 2 jobs on this 2-core machine.
 """
 
@@ -41,6 +43,39 @@ def main() -> dict:
           f"{figures['ratio_to_target']:.2f} of the {TARGET_S:.0f} s target: "
           f"{'met' if figures['meets_target'] else 'not met'}; tables as in docs/charts.md: "
           f"{figures['tables_as_in_docs']}", flush=True)
+    figures["wind_correction"] = wind_correction()
+    return figures
+
+
+def wind_correction() -> dict:
+    """`charts --weights 14000 --ambient 0:isa --runways 800 --winds 10 --wind-factoring`: the factored
+    wind used, and the field length and maximum weight of the calm chart against the headwind's."""
+    with tempfile.TemporaryDirectory() as out:
+        done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "charts", "--weights", "14000",
+                               "--ambient", "0:isa", "--runways", "800", "--winds", "10", "--wind-factoring",
+                               "--jobs", "2", "--out", out], capture_output=True, text=True)
+        if done.returncode != 0:
+            print(f"charts with the wind correction: exit {done.returncode}: {done.stderr[-500:]}", flush=True)
+            return {"exit_code": done.returncode, "as_expected": False}
+        data = json.loads(Path(out, "charts.json").read_text())
+        text = Path(out, "charts.md").read_text()
+    wind = data["wind_correction"]
+    by_wind = {p["wind_kn"]: p for p in wind["points"]}
+    limits = {m["wind_kn"]: m["maximum_weight_lb"] for m in wind["maximum_weight"]}
+    checks = {"factored_to_5_kn": wind["winds_used_kn"] == [0.0, 5.0] and wind["factoring"]
+              and by_wind[5.0]["reported_wind_kn"] == 10.0,
+              "base_chart_is_calm": data["points"] == [by_wind[0.0]],
+              "headwind_shortens_the_field_length": by_wind[5.0]["field_length_required_ft"]
+              < by_wind[0.0]["field_length_required_ft"],
+              "headwind_raises_the_maximum_weight": limits[5.0] > limits[0.0],
+              "table_says_so": "| calm | +10 kn (+5 used) |" in text and "25.105(d)(1)" in text}
+    figures = {"exit_code": 0, "field_length_required_ft": {str(k): v["field_length_required_ft"]
+                                                            for k, v in by_wind.items()},
+               "maximum_weight_lb": {str(k): v for k, v in limits.items()}, "checks": checks,
+               "as_expected": all(checks.values())}
+    print(f"charts with a reported 10 kn headwind (5 kn used): field length {figures['field_length_required_ft']} "
+          f"ft, maximum weight {figures['maximum_weight_lb']} lb; "
+          f"{'as expected' if figures['as_expected'] else 'NOT as expected: ' + str(checks)}", flush=True)
     return figures
 
 

@@ -2,7 +2,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from tiltrotor_advisor.model.aerodynamics import airframe, slipstream_area, slipstream_area_as_printed
+from tiltrotor_advisor.model.aerodynamics import (airframe, lift_drag_components, slipstream_area,
+                                                  slipstream_area_as_printed, wind_axes_components)
 from tiltrotor_advisor.model.parameters import Parameters
 
 U, N = ca.SX.sym("u"), ca.SX.sym("n")
@@ -146,3 +147,12 @@ def test_the_airframe_drag_is_gtrs_within_10_percent_at_40_to_100_kt():
         assert abs(row.model - row.data) < 0.02 * row.data, (row.condition, row.model, row.data)  # as measured
     pylons = [r for r in compare_gtrs_components() if r.quantity == "engine pylons X (forward)"]
     assert all(abs(r.model - r.data) < 0.03 * abs(r.data) for r in pylons)
+
+
+@pytest.mark.parametrize("alpha_deg", [-30.0, 0.0, 12.0, 75.0])
+def test_wind_axes_components_undo_lift_drag_components(alpha_deg):
+    """Lift and drag to body axes (eqs. A1-A2) and back: the power breakdown and the validation read the
+    pylons' and spinners' body-axis forces as lift and drag with the inverse."""
+    cos_a, sin_a = np.cos(np.radians(alpha_deg)), np.sin(np.radians(alpha_deg))
+    force_z, force_x = lift_drag_components(850.0, 120.0, cos_a, sin_a)
+    assert np.allclose(wind_axes_components(force_x, force_z, cos_a, sin_a), (850.0, 120.0), atol=1e-9)

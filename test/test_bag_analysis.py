@@ -119,7 +119,7 @@ def reference(store, stamp_ns, kind, source, runway_ft, start_s, samples, active
     for i in range(31):
         values = dict(w_ft_s=0.0, u_ft_s=60.0, pitch_deg=0.0, pitch_rate_deg_s=0.0, rotor_speed_rad_s=61.68,
                       thrust_lb=14000.0, stick_in=0.5, nacelle_deg=75.0, power_required_hp=1500.0,
-                      power_available_hp=1500.0)
+                      power_available_hp=1500.0, power_fraction=1.0)
         values.update(samples(i * 0.1))
         points.append(point_type(time_from_start=duration(sec=i // 10, nanosec=(i % 10) * 100_000_000), **values))
     return store.types["tiltrotor_msgs/msg/ReferenceTrajectory"](

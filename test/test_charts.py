@@ -89,26 +89,16 @@ def test_charts_bad_winds_are_refused_before_any_solve(argv, message, capsys, tm
     assert not list(tmp_path.iterdir())
 
 
-def test_charts_end_to_end_a_point_its_maximum_weight_and_the_wind_correction(tmp_path):
-    """One weight, one ambient, one runway, a reported 10 kn headwind factored to 5 kn: the base chart's point
-    and maximum weight (the calm one), the wind-correction tables and panels beside it, and a headwind that
-    shortens the field length and raises the maximum weight.  (One run for all: each chart solves a TDP and a
-    maximum-weight search, about a minute.)"""
+def test_charts_end_to_end_a_point_and_its_maximum_weight(tmp_path):
+    """One weight, one ambient, one runway, calm: the chart's point and maximum weight, its table and figure.
+    (Each chart solves a TDP and a maximum-weight search, about two minutes beside another test worker; the
+    wind-corrected chart, twice that, is checked end to end by bench/charts_speed.py in `make bench`.)"""
     done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "charts", "--weights", "14000",
-                           "--ambient", "0:isa", "--runways", "800", "--winds", "10", "--wind-factoring", "--jobs",
-                           "2", "--out", str(tmp_path)], capture_output=True, text=True, env=ENV, timeout=1200)
+                           "--ambient", "0:isa", "--runways", "800", "--jobs", "2", "--out", str(tmp_path)],
+                          capture_output=True, text=True, env=ENV, timeout=1200)
     assert done.returncode == 0, done.stderr
     data = json.loads((tmp_path / "charts.json").read_text())
     _check_point_and_maximum_weight(data, 800.0)
-    assert "| 800 |" in (tmp_path / "charts.md").read_text()
-    wind = data["wind_correction"]
-    assert wind["reported_winds_kn"] == [0.0, 10.0] and wind["winds_used_kn"] == [0.0, 5.0] and wind["factoring"]
-    by_wind = {p["wind_kn"]: p for p in wind["points"]}
-    assert set(by_wind) == {0.0, 5.0} and by_wind[5.0]["reported_wind_kn"] == 10.0
-    assert by_wind[5.0]["field_length_required_ft"] < by_wind[0.0]["field_length_required_ft"]
-    assert data["points"] == [by_wind[0.0]]  # the base chart is the calm one
-    limits = {m["wind_kn"]: m["maximum_weight_lb"] for m in wind["maximum_weight"]}
-    assert limits[5.0] > limits[0.0]
     text = (tmp_path / "charts.md").read_text()
-    assert "## Wind correction" in text and "| calm | +10 kn (+5 used) |" in text and "25.105(d)(1)" in text
+    assert "| 800 |" in text and "## Wind correction" not in text and "wind_correction" not in data
     assert (tmp_path / "charts.png").stat().st_size > 20_000

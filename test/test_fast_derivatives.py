@@ -23,7 +23,7 @@ P = np.r_[0.5, 2100.0, Parameters().as_vector()]
 def _points(kind: str, n: int, speed_bar: float) -> np.ndarray:
     """Scaled points near a forward speed u_bar (9.6: 44 kn; 1: 4.6 kn), with controls and tau."""
     states = np.r_[0.3, speed_bar, 0.05, 0.0, 1.0, 1.0, 34.0]
-    controls = np.r_[1.2, 0.1, 1.2]
+    controls = np.r_[1.2, 0.1, 1.2, 0.8]  # CTbar, sbar, nacelle, power fraction
     z = np.r_[states, controls, np.zeros(N_CONTROLS), 3.0] if kind == "rates" else np.r_[states, controls, 3.0]
     spread = np.r_[1.0, 2.0, 0.2, 0.1, 0.05, 1.0, 5.0, 0.2, 0.3, 0.2][:len(z) - 1]
     spread = np.r_[spread, np.full(len(z) - 1 - len(spread), 0.1), 1.0]

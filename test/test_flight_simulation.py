@@ -7,6 +7,7 @@ cached that is about a second each, the first run on a machine compiles for a fe
 import math
 import time
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -127,6 +128,32 @@ def test_flying_the_optimal_rto_stops_where_it_planned(references):
     assert abs(sim.runway_used_ft - report.runway_ft) < 2.0
     braking = sim.runway_used_ft - touchdown["x_ft"]
     assert braking == pytest.approx(touchdown["ground_speed_ft_s"] ** 2 / (2 * BRAKING_G * GRAVITY_FT_S2))
+
+
+def test_the_rto_is_flown_with_its_power_fraction_and_not_without_it(references):
+    """Issue 24: the optimal RTO lowers the engines' power in the flare (the power fraction, optimal/ode.py);
+    the simulator delivers that share of P_a.  The same controls with the engines at all of P_a (the
+    trajectory without the column, as a reference recorded before it) put the surplus into the rotor: it
+    overspeeds past the governor-off band (1.14 Omega0 measured, the band ends at 1.10)."""
+    report = references["rto"]
+    fraction = report.trajectory["power_fraction"]
+    assert fraction.min() < 0.9
+    sim = TakeoffSimulation(Parameters(), failure=FailureTrigger(height_ft=10.0))
+    shares, handed_over = [], False
+    while not sim.state.done and sim.state.time_s < 60.0:
+        shares.append(sim.step(DT).power_fraction)
+        if not handed_over and "failure" in sim.events:
+            start_s = sim.events["failure"]["time_s"] + sim.params.pilot_delay_s
+            sim.set_reference(FlightReference("rto", start_s, report.runway_ft, report.trajectory))
+            handed_over = True
+    assert min(shares) == pytest.approx(fraction.min(), abs=0.02) and shares[0] == 1.0
+    without = Trajectory(report.trajectory.time_s, {name: report.trajectory[name] for name in report.trajectory.names
+                                                    if name != "power_fraction"})
+    assert np.all(without.power_fractions() == 1.0)
+    full_power = TakeoffSimulation(Parameters(), failure=FailureTrigger(height_ft=10.0))
+    _run(full_power, SimpleNamespace(problem="rto", runway_ft=report.runway_ft, trajectory=without))
+    assert abs(sim.runway_used_ft - report.runway_ft) < 2.0 and sim.tracking["max_rotor_speed_error_rad_s"] < 0.5
+    assert full_power.tracking["max_rotor_speed_error_rad_s"] > 2.0  # 4.2 rad/s measured: the overspeed
 
 
 def test_with_the_governor_on_the_governed_cto_is_flown_too():

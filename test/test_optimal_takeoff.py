@@ -77,11 +77,15 @@ def test_nominal_rto_is_optimal_and_meets_every_constraint(rto):
     assert end["nacelle_deg"] >= spec.RTO_NACELLE_MIN_DEG - TOL  # (47)
     tr = _path_constraints_hold(result)
     assert tr["pitch_deg"].max() == pytest.approx(spec.PITCH_RANGE_DEG[1], abs=1e-5)  # the flare reaches (31)
-    # the RTO starts from a gentle and a hard flare (issue 17): from the gentle one alone the nominal RTO ends in
-    # the other local optimum, a dive that touches down fast and brakes long (docs/results.md)
+    # the RTO starts from a gentle and a hard flare (issue 17): from the gentle one alone the nominal RTO ended in
+    # another local optimum, a dive that touched down fast and braked long, while the engines had to deliver all
+    # of P_a.  With the power fraction (issue 24) both reach the same flare (docs/results.md)
     starts = {s["start"]: s for s in result.starts}
-    assert set(starts) == {"profile guess", "profile guess, hard flare"} and result.start == "profile guess, hard flare"
-    assert starts["profile guess"]["runway_ft"] > result.runway_ft + 300.0
+    assert set(starts) == {"profile guess", "profile guess, hard flare"}
+    assert all(s["status"] == "optimal" and abs(s["runway_ft"] - result.runway_ft) < 0.5 for s in starts.values())
+    # the engines deliver less than P_a in the flare (ode.py): the fraction falls below 1 and never under its floor
+    fraction = result.trajectory["power_fraction"]
+    assert fraction[0] == 1.0 and P.power_fraction_min - 1e-6 <= fraction.min() < 0.9
     assert end["touchdown_speed_ft_s"] < 20.0  # the slow-touchdown flare
     braking = end["touchdown_speed_ft_s"] ** 2 / (2 * spec.BRAKING_G * spec.GRAVITY_FT_S2)  # (42)
     assert end["braking_distance_ft"] == pytest.approx(braking)
@@ -92,8 +96,8 @@ def test_the_paper_findings_hold_for_the_nominal_case(cto, rto):
     assert rto.runway_ft > cto.runway_ft  # RTO needs more runway than CTO
     omega = rto.trajectory["rotor_speed_rad_s"] / spec.ROTOR_SPEED_RAD_S
     low, high = spec.GOVERNOR_OFF_ROTOR_SPEED_RATIO  # the RTO touches both rotor-speed limits: the upper one
-    # exactly; the lower one, since issue 17, at 13,000 and 15,000 lb (0.780, 0.781) and within 1 % at the
-    # nominal 14,000 lb (0.787 measured; docs/results.md)
+    # exactly; the lower one, since issue 17, within 1 % (with issue 24's power fraction 0.780 at 13,000, 14,000
+    # and 15,000 lb; docs/results.md)
     assert omega.max() == pytest.approx(high, abs=1e-6)
     assert low - 1e-6 <= omega.min() <= low + 0.01
 

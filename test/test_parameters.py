@@ -84,14 +84,16 @@ def test_params_cli_lists_every_name_value_unit_and_range():
 
 def test_the_papers_model_is_a_named_preset_that_differs_only_where_the_paper_does():
     """Issue 24: `--model paper` is the paper's equations (K_ind 1.15, the constant c_d 0.015, no tail drag,
-    downwash, pylons or spinners); every other parameter keeps the validated default."""
+    downwash, pylons or spinners, the engines always delivering P_a); every other parameter keeps the validated
+    default."""
     from tiltrotor_advisor.model.parameters import MODEL_PRESETS, ParameterError
     assert MODEL_PRESETS == ("validated", "paper")
     assert Parameters.preset("validated") == Parameters()
     paper = Parameters.preset("paper")
     changed = {name: value for (name, value), (_, default) in zip(paper, Parameters()) if value != default}
     assert changed == {"k_ind": 1.15, "blade_cd": 0.015, "blade_cd_stall_rise": 0.0, "tail_drag_factor": 0.0,
-                       "downwash_factor": 0.0, "pylon_drag_factor": 0.0, "spinner_drag_factor": 0.0}
+                       "downwash_factor": 0.0, "pylon_drag_factor": 0.0, "spinner_drag_factor": 0.0,
+                       "power_fraction_min": 1.0}
     with pytest.raises(ParameterError, match="model 'gtrs' is not a preset; known: validated, paper"):
         Parameters.preset("gtrs")
 

@@ -106,6 +106,22 @@ def test_the_light_rto_never_touches_down_behind_brake_release():
     assert result.runway_ft >= distance.max()
 
 
+def test_a_light_fast_rto_that_does_not_re_fly_on_the_default_mesh_is_refined_and_verified():
+    """Issue 24: at 10,000 lb with a 50 kn lift-off the failure at 10 ft gives a 14 s RTO whose 21-node
+    optimum re-flies 3.75 ft off (every start); on twice the intervals, from itself, it re-flies within 1 ft.
+    The default mesh's answer is not passed off: the refined one is the answer and says so."""
+    procedure = TakeoffProcedure(liftoff_speed_kn=50.0, failure_height_ft=10.0)
+    result = solve_case("rto", procedure, Parameters().with_values(weight_lb=10000.0))
+    coarse = [s for s in result.starts if s["start"] != result.start]
+    assert coarse and all(s["status"] == "unverified" for s in coarse)
+    assert result.status == "optimal" and "refined to 41 nodes" in result.start
+    assert result.inputs["nodes"] == 21 and result.inputs["mesh_nodes"] == 41
+    assert result.verification["verified"] and result.max_resimulation_error_ft < RESIMULATION_TOLERANCE_FT
+    assert len(result.trajectory) == 1 + 40 * 3  # the refined mesh's points
+    assert len(result.warm["x"]) == len(solve_case("rto", procedure, Parameters().with_values(
+        weight_lb=10000.0), starts="profile", check=False).warm["x"])  # the warm start stays the 21-node one
+
+
 def test_the_rtos_ground_speed_path_constraint_covers_every_collocation_point():
     assert optimizer("cto", "radau", 20).n_ground_speeds == 0  # the CTO never turns back (problems.FORWARD_ONLY)
     for problem in ("rto",):

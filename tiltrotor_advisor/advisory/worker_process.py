@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import multiprocessing
 import os
-import time
 from pathlib import Path
 
 RUNAWAY_CPU_S = 30.0  # CPU seconds one request may use: the re-plan's two capped solves take about 2

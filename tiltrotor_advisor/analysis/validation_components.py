@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+from ..model.aerodynamics import wind_axes_components
 from ..model.parameters import Parameters
 from .validation_rows import LOAD_TARGET, Row, gtrs_conditions, read_csv
 
@@ -51,7 +52,7 @@ def part_loads(state: dict, params: Parameters) -> dict:
 def _wind_drag(x: float, z: float, alpha_deg: float) -> float:
     """Drag (lb, along the free stream) of a body-axis force (x forward, z down) at angle of attack alpha."""
     alpha = math.radians(alpha_deg)
-    return -(x * math.cos(alpha) + z * math.sin(alpha))
+    return float(wind_axes_components(x, z, math.cos(alpha), math.sin(alpha))[1])
 
 
 def spinner_drag(speed_kt: float) -> float:

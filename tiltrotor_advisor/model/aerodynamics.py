@@ -102,6 +102,11 @@ def lift_drag_components(lift, drag, cos_a, sin_a):
     return -lift * cos_a - drag * sin_a, lift * sin_a - drag * cos_a
 
 
+def wind_axes_components(force_x, force_z, cos_a, sin_a):
+    """Lift (normal to the flow) and drag (along it) of a body-axis force: the inverse of lift_drag_components."""
+    return force_x * sin_a - force_z * cos_a, -(force_x * cos_a + force_z * sin_a)
+
+
 def airframe(u, w, q, cyclic, stick_fraction, nacelle, induced_velocity, params, evaluation=DIRECT) -> Airframe:
     """Forces and moment; the coefficient fits evaluated as ``evaluation`` says (expansion.py)."""
     coefficients = xv15_coefficients()

@@ -98,6 +98,13 @@ class Parameters:
     power_decay_time_s: float = _p(0.2, "s", 0.01, 5.0, "paper App. B", "t_p", "time constant of the power decay")
     pilot_delay_s: float = _p(1.0, "s", 0.0, 5.0, "paper App. B", "t_d", "pilot reaction delay after the failure")
     governor_gain: float = _p(12.0, "1/s", 0.1, 100.0, "paper App. B", "K_Omega", "rotor speed governor gain")
+    power_fraction_min: float = _p(0.0, "-", 0.0, 1.0, "estimate: the governor may cut fuel to flight idle, whose "
+                                   "small power is neglected; 1 = the paper's engines, always exactly P_a "
+                                   "(docs/model.md, the power in a rejection)", "k_P,min",
+                                   "least share of the power available the engines deliver in a rejected takeoff")
+    power_lever_rate_per_s: float = _p(0.5, "1/s", 0.05, 10.0, "estimate: full one-engine power to none in 2 s "
+                                       "(docs/model.md, the power in a rejection)", "|dk_P/dt| max",
+                                       "fastest change of the share of the power available the engines deliver")
     # --- the runway -------------------------------------------------------
     braking_g: float = _p(0.2, "g", 0.05, 1.0, "paper eq. (42): a dry runway", "a_b",
                           "deceleration of the braking run on the runway (rejected takeoff)")

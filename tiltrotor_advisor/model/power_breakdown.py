@@ -15,7 +15,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from .aerodynamics import airframe
+from .aerodynamics import airframe, wind_axes_components
 from .dynamics import air_velocity, stick_mixing
 from .units import HP_TO_FT_LB_S
 from .parameters import Parameters
@@ -38,13 +38,11 @@ def _breakdown() -> ca.Function:
     # the pylons' and spinners' forces act along their own flows (slip stream, disc): given here as lift and drag
     # in the free stream's axes
     flow = ca.atan2(w, u)
-    pylons = [-(air.pylon_force_x * ca.cos(flow) + air.pylon_force_z * ca.sin(flow)),
-              air.pylon_force_x * ca.sin(flow) - air.pylon_force_z * ca.cos(flow)]
-    spinners = [-(air.spinner_force_x * ca.cos(flow) + air.spinner_force_z * ca.sin(flow)),
-                air.spinner_force_x * ca.sin(flow) - air.spinner_force_z * ca.cos(flow)]
+    pylons = wind_axes_components(air.pylon_force_x, air.pylon_force_z, ca.cos(flow), ca.sin(flow))
+    spinners = wind_axes_components(air.spinner_force_x, air.spinner_force_z, ca.cos(flow), ca.sin(flow))
     values = ca.vertcat(rotor.power_required, rotor.induced_power, rotor.climb_power, rotor.profile_power,
                         air.fuselage_lift, air.fuselage_drag, air.wing_lift, air.wing_drag, air.tail_lift,
-                        air.tail_drag, pylons[1], pylons[0], spinners[1], spinners[0], air.wing_angle, cyclic)
+                        air.tail_drag, *pylons, *spinners, air.wing_angle, cyclic)
     return ca.Function("power_breakdown", [state, control, parameters], [values])
 
 

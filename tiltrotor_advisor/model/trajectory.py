@@ -39,8 +39,9 @@ COLUMNS = (
     Column("nacelle_deg", "deg", "nacelle angle, 90 = helicopter (i_n)"),
     Column("airspeed_kn", "kn", "airspeed (V)"),
     Column("power_required_hp", "hp", "power required by both rotors (P_r)"),
-    Column("power_available_hp", "hp", "power the engines deliver (P_a)"),
+    Column("power_available_hp", "hp", "power the engines can deliver (P_a, eq. 18)"),
     Column("thrust_coefficient", "-", "thrust coefficient at the current rotor speed (C_T, eq. 21)"),
+    Column("power_fraction", "-", "share of P_a the engines deliver (1 = all of it; less only in a rejection)"),
 )
 COLUMN_NAMES = tuple(c.name for c in COLUMNS)
 STATE_COLUMNS = COLUMN_NAMES[:7]  # the model's seven states, in the order of dynamics.STATE_NAMES
@@ -124,6 +125,11 @@ class Trajectory:
     def controls(self) -> np.ndarray:
         """(3, n): thrust lb, stick in, nacelle rad."""
         return np.array([_to_model(name, self._columns[name]) for name in CONTROL_COLUMNS])
+
+    def power_fractions(self) -> np.ndarray:
+        """(n,): the share of P_a the engines deliver, 1 where the trajectory has no power_fraction column (one
+        recorded before the column existed: the engines then always delivered P_a)."""
+        return self._columns.get("power_fraction", np.ones(len(self.time_s)))
 
     def state_at(self, time_s: float) -> np.ndarray:
         return np.array([_to_model(name, np.interp(time_s, self.time_s, self._columns[name]))

@@ -19,6 +19,11 @@ from ..takeoff.pilot_delay import InitialCondition, initial_condition
 
 CONTINUATION_STEPS = (0.5, 1.0)
 DEFAULT_NODES = 21
+# on the default mesh an optimum that does not re-fly is solved once more on twice the intervals, from itself
+# interpolated (solve_case): the long light-weight RTOs (10-15 s on 20 intervals) re-fly 2-7 ft off on the
+# default mesh and within 1 ft on 40 intervals (docs/results.md).  Other meshes are what they are asked to be
+# (the mesh study compares them).
+REFINED_NODES = 2 * (DEFAULT_NODES - 1) + 1
 
 
 def blend(start, target, fraction: float):
@@ -110,6 +115,18 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
     return chosen, attempts
 
 
+def _refined(opt, problem, initial, params, governor, rate_limit_scale, nodes, transcription, warm, integrator):
+    """(start, solution, warm) of the unverified optimum ``warm`` solved again on twice the intervals and
+    verified there, or None if that is not optimal and verified either."""
+    fine = optimizer(problem, transcription, REFINED_NODES - 1)
+    initial_bar = opt.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"][:AUGMENTED]
+    guess = fine.guess_from(opt, warm["x"], initial_bar)
+    solution, fine_warm = fine.solve(initial, params, governor, rate_limit_scale, guess=guess, integrator=integrator)
+    if solution.status != "optimal":
+        return None
+    return f"the {nodes}-node optimum, which does not re-fly, refined to {REFINED_NODES} nodes", solution, fine_warm
+
+
 @dataclass
 class CaseResult:
     """One CTO or RTO case solved: the answer, how it was found, and where to start a neighbour from."""
@@ -168,6 +185,9 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
     or with ``starts="profile"`` the profile guess alone.  ``check`` verifies the
     answer (verification.py, re-flown with ``integrator``): one that does not re-fly is ``unverified``.
     ``max_iterations`` caps IPOPT (warm or profile start only): a solve that reaches it is reported ``failed``.
+    Uncapped, cold and on the default mesh, an optimum that does not re-fly is solved once more on
+    REFINED_NODES from itself (``_refined``); if that one re-flies it is the answer (``inputs["mesh_nodes"]``
+    says which mesh; the warm start stays the default mesh's, for neighbours on it).
     """
     initial = initial or initial_condition(procedure, params)
     opt = optimizer(problem, transcription, nodes - 1)
@@ -181,6 +201,14 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
         (start, solution, warm_next), attempts = _solve_multistart(opt, problem, procedure, params, governor,
                                                                    rate_limit_scale, nodes, transcription,
                                                                    initial, check, integrator)
+    mesh_nodes = nodes
+    if solution.status == "unverified" and check and warm is None and max_iterations is None \
+            and nodes == DEFAULT_NODES:
+        refined = _refined(opt, problem, initial, params, governor, rate_limit_scale, nodes, transcription,
+                           warm_next, integrator)
+        if refined is not None:  # the warm start stays the requested mesh's, for the neighbours on it
+            (start, solution, _), mesh_nodes = refined, REFINED_NODES
+            attempts = attempts + [refined]
     optimal = solution.status == "optimal"
     return CaseResult(
         problem=problem, status=solution.status, solver_status=solution.solver_status,
@@ -190,7 +218,7 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
         starts=[{"start": name, "status": s.status, "runway_ft": s.runway_ft if s.status == "optimal" else None,
                  "iterations": s.iterations} for name, s, _ in attempts],
         inputs={"weight_lb": params.weight_lb, "governor": governor, "rate_limit_scale": rate_limit_scale,
-                "transcription": transcription, "nodes": nodes, **asdict(procedure),
+                "transcription": transcription, "nodes": nodes, "mesh_nodes": mesh_nodes, **asdict(procedure),
                 "pilot_delay_s": params.pilot_delay_s, "parameters": {name: value for name, value in params}},
         initial=initial, terminal=solution.terminal, max_resimulation_error_ft=solution.max_resimulation_error_ft,
         resimulation=solution.resimulation, trajectory=solution.trajectory,

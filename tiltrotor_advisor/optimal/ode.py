@@ -3,9 +3,14 @@ re-simulation evaluate it.
 
 The ODE is the model of dynamics.py: time is tau = 0.01 Omega0 t and the variables are scaled (w, u by
 Omega0 R / 100, q by Omega0 / 100, Omega by Omega0, h and x by R; the controls as CTbar, sbar and the
-nacelle angle), with the nominal Omega0 and R as fixed numbers.  Two forms: ``rates`` carries the three
-controls as states driven by their rates (the re-simulation flies it); ``values`` takes the controls as
-given (the transcriptions use it).
+nacelle angle, and the share of the power available the engines deliver), with the nominal Omega0 and R as
+fixed numbers.  Two forms: ``rates`` carries the four controls as states driven by their rates (the
+re-simulation flies it); ``values`` takes the controls as given (the transcriptions use it).
+
+The fourth control, the power fraction, is the one the paper does not have (MODEL.md section 3 names it): eq.
+(5) with the engines delivering power_fraction x P_a instead of exactly P_a.  The CTO keeps it at 1; the RTO
+may lower it to Parameters.power_fraction_min at Parameters.power_lever_rate_per_s (optimizer.py), as a pilot
+lowering the collective makes the engine's governor cut fuel (docs/model.md, the power in a rejection).
 """
 
 from __future__ import annotations
@@ -24,15 +29,16 @@ from ..model.rotor import power_available, thrust_coefficient, thrust_for_coeffi
 from ..model.states import ROTOR_SPEED
 from .composite_nlp import Evaluation, Pointwise
 
-N_STATES, N_CONTROLS = 7, 3
-AUGMENTED = N_STATES + N_CONTROLS  # w u theta q Omega h x | CTbar sbar nacelle
+N_STATES, N_CONTROLS = 7, 4
+AUGMENTED = N_STATES + N_CONTROLS  # w u theta q Omega h x | CTbar sbar nacelle power_fraction
+POWER_FRACTION = AUGMENTED - 1  # the share of P_a the engines deliver, last of the augmented state
 _NOMINAL = Parameters()
 OMEGA0 = _NOMINAL.rotor_speed_rad_s
 RADIUS = _NOMINAL.rotor_radius_ft
 SECONDS_PER_TAU = 100.0 / OMEGA0
 VELOCITY_SCALE_FT_S = OMEGA0 * RADIUS / 100  # MODEL.md section 5: the unit of w_bar and u_bar
 SCALE = np.array([VELOCITY_SCALE_FT_S, VELOCITY_SCALE_FT_S, 1.0, OMEGA0 / 100, OMEGA0, RADIUS, RADIUS,
-                  1.0, 1.0, 1.0])
+                  1.0, 1.0, 1.0, 1.0])
 REPORT_NAMES = ("power_required", "power_available", "thrust_coefficient", "induced_velocity")  # "out", physical
 
 
@@ -54,10 +60,11 @@ def ctbar_from_thrust(thrust, rotor_speed, params):
 class TakeoffOde:
     """The augmented ODE as CasADi Functions of scaled quantities.
 
-    ``rates``: (y_bar[10], rates_bar[3], tau, P) -> dy_bar/dtau[10], dx/dt[7], outputs
-    ``values``: (x_bar[7], controls[3], tau, P) -> dx_bar/dtau[7], dx/dt[7], outputs
+    ``rates``: (y_bar[11], rates_bar[4], tau, P) -> dy_bar/dtau[11], dx/dt[7], outputs
+    ``values``: (x_bar[7], controls[4], tau, P) -> dx_bar/dtau[7], dx/dt[7], outputs
     with P = [time since failure at tau = 0 (s), power before failure (hp), model parameters]
-    and outputs = [power required (ft lb/s), power available, C_T, induced velocity].
+    and outputs = [power required (ft lb/s), power available P_a (before the power fraction), C_T, induced
+    velocity].
     ``evaluation`` is what the transcriptions use: the same ODE at many points,
     differentiated point by point (composite_nlp.py, expansion.py).
     """
@@ -94,7 +101,8 @@ class TakeoffOde:
         physical_control = ca.vertcat(thrust_from_ctbar(controls[0], x[ROTOR_SPEED], params),
                                       controls[1] * params.stick_max_in,
                                       controls[2])
-        motion = equations_of_motion(x, physical_control, p_available, params, evaluation=evaluation)
+        delivered = controls[3] * p_available  # eq. (5) with the power fraction (the module docstring)
+        motion = equations_of_motion(x, physical_control, delivered, params, evaluation=evaluation)
         dx_dt = motion.derivative
         d_bar = dx_dt * SECONDS_PER_TAU / SCALE[:N_STATES]
         if form == "rates":

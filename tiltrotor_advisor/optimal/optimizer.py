@@ -23,10 +23,10 @@ from ..model.states import ROTOR_SPEED, airspeed_ft_s
 from ..model.trajectory import Trajectory
 from ..model.units import HP_TO_FT_LB_S, KNOT_TO_FT_S
 from ..takeoff.pilot_delay import InitialCondition
-from ..takeoff.rules import PROBLEMS, ROTOR_SPEED_RATIO, check_governor
+from ..takeoff.rules import PROBLEMS, ROTOR_SPEED_RATIO, RTO, check_governor
 from .composite_nlp import CompositeNlp
-from .ode import (AUGMENTED, N_STATES, REPORT_NAMES, SCALE, SECONDS_PER_TAU, TakeoffOde, ctbar_from_thrust,
-                  ctbar_per_ct, takeoff_ode, thrust_from_ctbar)
+from .ode import (AUGMENTED, N_CONTROLS, N_STATES, POWER_FRACTION, REPORT_NAMES, SCALE, SECONDS_PER_TAU, TakeoffOde,
+                  ctbar_from_thrust, ctbar_per_ct, takeoff_ode, thrust_from_ctbar)
 from .problems import FORWARD_ONLY, RADIUS_FT, STATEMENTS, EndPoint, terminal_report
 from .transcription import make_transcription
 from .verification import Verification, verify
@@ -133,21 +133,26 @@ class TakeoffOptimizer:
     # --- bounds -------------------------------------------------------------
     def _state_bounds(self, params: Parameters, governor: str) -> tuple[np.ndarray, np.ndarray]:
         """Path constraints as bounds: (31) pitch, rotor speed (the governor band of section 10), h >= 0;
-        (32) C_T (as CTbar), stick, nacelle."""
+        (32) C_T (as CTbar), stick, nacelle; the power fraction (ode.py) 1 in the CTO, from
+        params.power_fraction_min to 1 in the RTO."""
         inf = math.inf
         omega_low, omega_high = ROTOR_SPEED_RATIO[governor]
         ct_scale = ctbar_per_ct(params) * params.solidity
+        power_low = params.power_fraction_min if self.problem == RTO else 1.0
         low = np.array([-inf, -inf, math.radians(params.pitch_min_deg), -inf, omega_low * params.rotor_speed_rad_s,
-                        0.0, -inf, params.ct_min_over_sigma * ct_scale, -1.0, math.radians(params.nacelle_min_deg)])
+                        0.0, -inf, params.ct_min_over_sigma * ct_scale, -1.0, math.radians(params.nacelle_min_deg),
+                        power_low])
         high = np.array([inf, inf, math.radians(params.pitch_max_deg), inf, omega_high * params.rotor_speed_rad_s,
-                         inf, inf, params.ct_max_over_sigma * ct_scale, 1.0, math.radians(params.nacelle_max_deg)])
+                         inf, inf, params.ct_max_over_sigma * ct_scale, 1.0, math.radians(params.nacelle_max_deg),
+                         1.0])
         return low / SCALE, high / SCALE
 
     @staticmethod
     def rate_limits(params: Parameters, rate_limit_scale: float) -> np.ndarray:
-        """Rate limits (33) in scaled units per tau."""
+        """Rate limits (33) in scaled units per tau, and the power fraction's (ode.py)."""
         return rate_limit_scale * np.array([params.thrust_rate_limit, params.stick_rate_limit,
-                                            math.radians(params.nacelle_rate_deg_s) * SECONDS_PER_TAU])
+                                            math.radians(params.nacelle_rate_deg_s) * SECONDS_PER_TAU,
+                                            params.power_lever_rate_per_s * SECONDS_PER_TAU])
 
     def bounds(self, params: Parameters, governor: str, rate_limit_scale: float):
         state_low, state_high = self._state_bounds(params, governor)
@@ -167,8 +172,8 @@ class TakeoffOptimizer:
         g_low = [np.zeros(self.n_equalities)]
         g_high = [np.zeros(self.n_equalities)]
         if self.n_rate_constraints:
-            g_low.append(np.tile(-rates, self.n_rate_constraints // 3))
-            g_high.append(np.tile(rates, self.n_rate_constraints // 3))
+            g_low.append(np.tile(-rates, self.n_rate_constraints // N_CONTROLS))
+            g_high.append(np.tile(rates, self.n_rate_constraints // N_CONTROLS))
         g_low.append(np.zeros(self.n_ground_speeds))  # never flying backwards over the runway (FORWARD_ONLY)
         g_high.append(np.full(self.n_ground_speeds, math.inf))
         g_low.append(np.array([r.low / r.scale for r in self.requirements]))
@@ -317,14 +322,17 @@ class TakeoffOptimizer:
                                      thrust_coefficient=report["thrust_coefficient"],
                                      airspeed_kn=airspeed_ft_s(y, params.headwind_ft_s) / KNOT_TO_FT_S,
                                      power_required_hp=report["power_required"] / HP_TO_FT_LB_S,
-                                     power_available_hp=report["power_available"] / HP_TO_FT_LB_S)
+                                     power_available_hp=report["power_available"] / HP_TO_FT_LB_S,
+                                     power_fraction=y[POWER_FRACTION])
 
 
 def augmented_initial(initial: InitialCondition, params: Parameters) -> np.ndarray:
-    """Physical augmented state [states, CTbar, sbar, nacelle] at the start of the optimisation."""
+    """Physical augmented state [states, CTbar, sbar, nacelle, power fraction] at the start of the optimisation:
+    the engines deliver all the power available through the pilot delay."""
     state = np.asarray(initial.state, dtype=float)
     thrust, stick, nacelle = initial.control
-    return np.r_[state, ctbar_from_thrust(thrust, state[ROTOR_SPEED], params), stick / params.stick_max_in, nacelle]
+    return np.r_[state, ctbar_from_thrust(thrust, state[ROTOR_SPEED], params), stick / params.stick_max_in, nacelle,
+                 1.0]
 
 
 @lru_cache(maxsize=None)

@@ -24,7 +24,7 @@ RADIUS_FT = RADIUS
 
 class EndPoint:
     """What the terminal conditions read at t_f, named as in the paper: the seven states, the nacelle angle
-    (the augmented state's last entry) and the state rates."""
+    (entry 9 of the augmented state, after CTbar and sbar) and the state rates."""
 
     def __init__(self, state, rate):
         self.w, self.u, self.theta, self.q, self.omega, self.h, self.x = (state[i] for i in range(7))

@@ -17,7 +17,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from .ode import AUGMENTED, N_STATES, SCALE, SECONDS_PER_TAU, TakeoffOde, takeoff_ode
+from .ode import AUGMENTED, N_CONTROLS, N_STATES, SCALE, SECONDS_PER_TAU, TakeoffOde, takeoff_ode
 
 INTEGRATORS = ("cvodes", "rk4")
 RK4_STEPS = 8  # per mesh interval: 0.03-0.3 s steps on the production mesh
@@ -33,9 +33,9 @@ def _interval_integrator(carry_controls: bool, method: str = "cvodes"):
     n_state = AUGMENTED if carry_controls else N_STATES
     n_p = TakeoffOde.N_PROBLEM_PARAMETERS
     y = ca.SX.sym("y", n_state)
-    p = ca.SX.sym("p", 2 + 3 + n_p)
+    p = ca.SX.sym("p", 2 + N_CONTROLS + n_p)
     s = ca.SX.sym("s")
-    tau_start, length, control, P = p[0], p[1], p[2:5], p[5:]
+    tau_start, length, control, P = p[0], p[1], p[2:2 + N_CONTROLS], p[2 + N_CONTROLS:]
     dy = f(y, control, tau_start + s * length, P)[0] * length
     options = ({"abstol": 1e-10, "reltol": 1e-10, "max_num_steps": 20000} if method == "cvodes"
                else {"number_of_finite_elements": RK4_STEPS})

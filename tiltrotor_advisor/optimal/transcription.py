@@ -35,7 +35,7 @@ class Discretisation:
     equalities: ca.MX  # = 0
     rate_constraints: ca.MX  # bounded by the rate limits (empty for radau: rates are variables)
     ground_speeds: ca.MX  # x' (scaled) wherever the ODE is imposed: >= 0 in the problems of problems.FORWARD_ONLY
-    final_state: ca.MX  # physical augmented state at t_f (10)
+    final_state: ca.MX  # physical augmented state at t_f (11)
     final_rate: ca.MX  # physical d/dt of the 7 states at t_f
     final_time_s: ca.MX
     evaluations: list  # composite_nlp.Evaluation: the ODE at points, standing in the expressions above
@@ -49,8 +49,8 @@ class RadauTranscription:
     A control is linear inside its interval, so the rate limits (33) are
     constraints on the change over each interval, and the controls need no
     collocation of their own: the same NLP as carrying them as states driven
-    by piecewise-constant rates, with 9 variables and 9 equalities fewer per
-    interval.
+    by piecewise-constant rates, with 12 variables and 12 equalities fewer
+    per interval.
     """
 
     name = "radau"
@@ -74,7 +74,7 @@ class RadauTranscription:
         # the collocation equations interval after interval: the polynomial's slopes at its points equal h f
         equalities = ca.vec(ca.mtimes(ca.horzcat(initial_bar[:N_STATES], X),
                                          ca.sparsify(ca.DM(self._differentiation))) - h * dX)
-        rate_constraints = ca.vec((ends[:, 1:] - ends[:, :-1]) / h)  # rows cycle CTbar, sbar, nacelle
+        rate_constraints = ca.vec((ends[:, 1:] - ends[:, :-1]) / h)  # rows cycle CTbar, sbar, nacelle, power fraction
         # the end point again on its own, so that the terminal rates (and the RTO objective) bring one point's
         # derivatives, not all of them, into the objective gradient
         ode_at_end, _, dx_dt_end = takeoff_ode().evaluation("values", "ode_at_final_point", X[:, -1], U[:, -1],
@@ -104,7 +104,7 @@ class RadauTranscription:
         return matrix
 
     def guess(self, profile, tau_f: float) -> list:
-        """Values of every block from ``profile(fractions of t_f) -> scaled augmented states (10, n)``."""
+        """Values of every block from ``profile(fractions of t_f) -> scaled augmented states (11, n)``."""
         Y = profile(self.node_fractions())
         ends = profile(np.arange(self.intervals + 1) / self.intervals)
         return [Y[:N_STATES, 1:], ends[N_STATES:, 1:], np.array([tau_f])]
@@ -159,7 +159,7 @@ class PaperTranscription:
         ode_at_mids, dX, _ = ode.evaluation("values", "ode_at_mid_intervals", mids, U, taus, P)
         equalities = ca.vec(nodes[:, 1:] - nodes[:, :-1] - h * dX)
         previous = ca.horzcat(initial_bar[N_STATES:], U[:, :-1])
-        rate_constraints = ca.vec((U - previous) / h)  # rows cycle CTbar, sbar, nacelle
+        rate_constraints = ca.vec((U - previous) / h)  # rows cycle CTbar, sbar, nacelle, power fraction
         ode_at_end, _, dx_dt_end = ode.evaluation("values", "ode_at_final_node", X[:, -1], U[:, -1], tau_f, P)
         final = ca.vertcat(X[:, -1], U[:, -1]) * SCALE
         return Discretisation([(X, "states"), (U, "controls"), (tau_f, "final time")], equalities, rate_constraints,

@@ -31,14 +31,15 @@ FAST_INTEGRATOR = "rk4"  # for the answers that must come in time and for the an
 RESIMULATION_TOLERANCE_FT = 2.0  # the target: no answer "optimal" with a re-simulation error over 2 ft
 # how far outside a path limit a re-flown mesh point may be, per augmented state (physical units): the
 # angles by a degree, the rotor speed by 0.1 % (a quarter of the governor-on band), CTbar by 1 % of its
-# upper limit's scale (CTbar is about 10 at C_T/sigma = 0.17), the stick by 1 % of its travel; the body
+# upper limit's scale (CTbar is about 10 at C_T/sigma = 0.17), the stick and the power fraction by 1 % of their
+# travel; the body
 # velocities, the pitch rate and the distance have no path limit
 PATH_TOLERANCES = np.array([math.inf, math.inf, ANGLE_TOLERANCE_RAD, math.inf, 1e-3 * OMEGA0, HEIGHT_TOLERANCE_FT,
-                            math.inf, 0.1, 0.01, ANGLE_TOLERANCE_RAD])
+                            math.inf, 0.1, 0.01, ANGLE_TOLERANCE_RAD, 0.01])
 PATH_NAMES = ("w_ft_s", "u_ft_s", "pitch_rad", "pitch_rate_rad_s", "rotor_speed_rad_s", "height_ft", "distance_ft",
-              "ctbar", "stick_fraction", "nacelle_rad")
+              "ctbar", "stick_fraction", "nacelle_rad", "power_fraction")
 RATE_TOLERANCE = 0.01  # of each control rate limit
-RATE_NAMES = ("ctbar_rate", "stick_rate", "nacelle_rate")
+RATE_NAMES = ("ctbar_rate", "stick_rate", "nacelle_rate", "power_fraction_rate")
 
 
 @dataclass

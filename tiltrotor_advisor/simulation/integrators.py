@@ -22,31 +22,35 @@ DELAY_SUBSTEPS = 2
 
 @lru_cache(maxsize=None)
 def flight_step() -> ca.Function:
-    """RK4 of the core's equations of motion, governor off, power by (18), controls linear over the step.
+    """RK4 of the core's equations of motion, governor off, power by (18) times the power fraction (the
+    optimiser's fourth control, optimal/ode.py), controls and power fraction linear over the step.
 
-    (x0, u0, u1, time since failure at the start, duration, power before failure hp, parameters) -> x1.
+    (x0, u0, u1, time since failure at the start, duration, power before failure hp, parameters, power fraction
+    at the start, at the end) -> x1.
     """
     m = model()
     params, parameter_vector = m.parameters, m.parameter_vector
     x, u, t, p_before = ca.SX.sym("x", 7), ca.SX.sym("u", 3), ca.SX.sym("t"), ca.SX.sym("p_before")
-    rate = ca.Function("flight_rate", [x, u, t, p_before, parameter_vector],
-                       [m.derivative(x, u, power_available(t, p_before, params), parameter_vector)])
+    fraction = ca.SX.sym("power_fraction")
+    rate = ca.Function("flight_rate", [x, u, t, p_before, parameter_vector, fraction],
+                       [m.derivative(x, u, fraction * power_available(t, p_before, params), parameter_vector)])
     X0, U0, U1 = ca.MX.sym("x0", 7), ca.MX.sym("u0", 3), ca.MX.sym("u1", 3)
     T0, H, PB = ca.MX.sym("t0"), ca.MX.sym("duration"), ca.MX.sym("p_before")
     PV = ca.MX.sym("p", parameter_vector.numel())
+    K0, K1 = ca.MX.sym("k0"), ca.MX.sym("k1")
     h = H / FLIGHT_SUBSTEPS
     xk = X0
     for k in range(FLIGHT_SUBSTEPS):
         def f(sigma, xs):  # sigma: fraction of the whole step
-            return rate(xs, U0 + sigma * (U1 - U0), T0 + sigma * H, PB, PV)
+            return rate(xs, U0 + sigma * (U1 - U0), T0 + sigma * H, PB, PV, K0 + sigma * (K1 - K0))
         s0, s1 = k / FLIGHT_SUBSTEPS, (k + 1) / FLIGHT_SUBSTEPS
         k1 = f(s0, xk)
         k2 = f(0.5 * (s0 + s1), xk + 0.5 * h * k1)
         k3 = f(0.5 * (s0 + s1), xk + 0.5 * h * k2)
         k4 = f(s1, xk + h * k3)
         xk = xk + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return ca.Function("flight_step", [X0, U0, U1, T0, H, PB, PV], [xk],
-                       ["x0", "u0", "u1", "t0", "duration", "p_before", "p"], ["xf"])
+    return ca.Function("flight_step", [X0, U0, U1, T0, H, PB, PV, K0, K1], [xk],
+                       ["x0", "u0", "u1", "t0", "duration", "p_before", "p", "k0", "k1"], ["xf"])
 
 
 @lru_cache(maxsize=None)

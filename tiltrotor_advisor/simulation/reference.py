@@ -36,6 +36,7 @@ class FlightReference:
         states, controls = self.trajectory.states().T, self.trajectory.controls().T
         object.__setattr__(self, "_states", states)
         object.__setattr__(self, "_controls", controls)
+        object.__setattr__(self, "_power_fractions", self.trajectory.power_fractions())
         object.__setattr__(self, "_final_climb_rate", climb_rate_ft_s(states[-1]))
         object.__setattr__(self, "_final_ground_speed", ground_speed_ft_s(states[-1]))
 
@@ -58,3 +59,7 @@ class FlightReference:
         f = (tau - times[i]) / (times[i + 1] - times[i])
         return (self._states[i] + f * (self._states[i + 1] - self._states[i]),
                 self._controls[i] + f * (self._controls[i + 1] - self._controls[i]))
+
+    def power_fraction_at(self, t: float) -> float:
+        """The share of P_a the engines deliver at simulated time ``t`` (the final one past the end)."""
+        return float(np.interp(t - self.start_time_s, self.trajectory.time_s, self._power_fractions))

@@ -26,20 +26,17 @@ Phases (``SimulatedState.phase``) and how each is flown:
   finds no lift-off trim at that speed: ``notes`` says so).
 * ``continued_takeoff`` / ``rejected_takeoff`` -- after the delay the
   active reference (``set_reference``, a reference.FlightReference) is
-  flown: its controls, linear in time between its points, plus the
-  tracking feedback (tracking.py), integrated by RK4 substeps of the core's
-  equations of motion (dynamics.model(), eqs. 1-7) with the governor off:
-  rotor speed a free state, power available by eq. (18).  A CTO ends
+  flown: its controls, linear in time between its points, plus the tracking feedback (tracking.py),
+  integrated by RK4 substeps of the core's equations of motion (dynamics.model(), eqs. 1-7) with the
+  governor off: rotor speed a free state, the power the reference's power fraction of eq. (18).  A CTO ends
   (``climb_out``, ``done``) at the first instant at the screen height with the
   climb-out rate (rules.py) -- the runway used is x there -- or
   REFERENCE_OVERRUN_S after the reference's last point (its final controls
   held meanwhile).  An RTO is flown to touchdown (h = 0) -- after the
   reference's end with its final controls held and the height target
-  extrapolated at the final sink rate -- then ``braking`` (procedure.Braking) from the
-  touchdown ground speed to ``stopped``; the runway used is the stop
-  distance.  Until a flyable reference arrives the delay's controls are held
-  (governor off) and ``waiting_for_reference`` is set; the phase stays
-  ``pilot_delay``.
+  extrapolated at the final sink rate -- then ``braking`` (procedure.Braking) from the touchdown ground
+  speed to ``stopped``; the runway used is the stop distance.  Until a flyable reference arrives the delay's
+  controls are held (governor off) and ``waiting_for_reference`` is set; the phase stays ``pilot_delay``.
 * ``braking`` / ``stopped`` -- on the runway: ground speed falling at the braking
   deceleration, attitude, rotor speed and controls held as they were at touchdown.
 
@@ -95,6 +92,7 @@ class SimulatedState:
     time_since_failure_s: float | None = None
     wind_kn: float = 0.0  # the headwind at the aircraft: steady plus gusts (wind.py)
     ground_speed_kn: float = 0.0  # along the runway, x' of eq. (7)
+    power_fraction: float = 1.0  # the share of power_available_hp the engines deliver (less in a rejection)
 
 
 class TakeoffSimulation:
@@ -147,6 +145,7 @@ class TakeoffSimulation:
         self.waiting_for_reference = False
         self.ground_contacts = 0
         self.notes: list[str] = []
+        self.power_fraction = 1.0  # the share of P_a the engines deliver (the active reference's)
         self._snapshot = self._make_snapshot()
 
     # --- the interface -------------------------------------------------------------------------------------
@@ -295,17 +294,20 @@ class TakeoffSimulation:
             self._finish("climb_out")
             return
         x0 = self._x
+        k0 = k1 = 1.0  # the share of P_a the engines deliver: the reference's (a rejection may lower it)
         if ref is None:  # hold the delay's controls
             u0 = u1 = self._u
         else:
+            k0, k1 = ref.power_fraction_at(t0), ref.power_fraction_at(until)
             x_ref, u_ref = ref.at(t0)
             if 0.0 <= t0 - ref.start_time_s <= ref.end_s:
                 record_errors(self.tracking, x0, x_ref)
             correction = feedback(x0, x_ref, self.gains, self.governor)
             u0 = clipped(u_ref + correction, x0[ROTOR_SPEED], self.params)
             u1 = clipped(ref.at(until)[1] + correction, x0[ROTOR_SPEED], self.params)
-        x1 = np.array(self._flight(x0, u0, u1, t0 - self._fail_t, duration, self._p_before, self._air.vector)).ravel()
-        self._t, self._x, self._u = until, x1, u1
+        x1 = np.array(self._flight(x0, u0, u1, t0 - self._fail_t, duration, self._p_before, self._air.vector,
+                                   k0, k1)).ravel()
+        self._t, self._x, self._u, self.power_fraction = until, x1, u1, k1
         if ref is not None and ref.problem == RTO and x1[HEIGHT] <= 0.0:
             self._touchdown(t0, x0, u0, x1, u1)
             return
@@ -394,4 +396,5 @@ class TakeoffSimulation:
             engine_status=self._engines, phase=self._phase, airspeed_kn=airspeed / KNOT_TO_FT_S,
             flight_path_angle_deg=math.degrees(gamma), done=self._done, wind_kn=self._air.headwind_kn,
             ground_speed_kn=ground_speed_ft_s(x) / KNOT_TO_FT_S,
-            waiting_for_reference=self.waiting_for_reference, time_since_failure_s=since)
+            waiting_for_reference=self.waiting_for_reference, time_since_failure_s=since,
+            power_fraction=self.power_fraction)

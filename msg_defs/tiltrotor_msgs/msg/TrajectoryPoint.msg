@@ -15,4 +15,5 @@ float64 nacelle_deg
 
 float64 airspeed_kn
 float64 power_required_hp
-float64 power_available_hp
+float64 power_available_hp      # what the engines can deliver (eq. 18)
+float64 power_fraction 1.0      # the share of it they are set to deliver: 1 but in a rejection that lowers the power
