@@ -57,7 +57,8 @@ def solve_one(case: dict) -> dict:
         row[problem] = {"status": result.status, "runway_ft": result.runway_ft,
                         "unconverged_runway_ft": result.unconverged_runway_ft,
                         "max_resimulation_error_ft": result.max_resimulation_error_ft,
-                        "reasons": verification.get("reasons", []), "seconds": time.perf_counter() - started}
+                        "reasons": verification.get("reasons", []), "mesh_nodes": result.inputs["mesh_nodes"],
+                        "seconds": time.perf_counter() - started}
     return row
 
 
@@ -86,10 +87,14 @@ def main(argv=None) -> dict:
         counts = Counter(row[problem]["status"] for row in rows)
         errors = [row[problem]["max_resimulation_error_ft"] for row in rows if row[problem]["status"] == "optimal"]
         worst = float(np.max(errors)) if errors else None
+        refined = sum(row[problem].get("mesh_nodes", 21) != 21 for row in rows if row[problem]["status"] == "optimal")
         summary["problems"][problem] = {"counts": dict(counts), "worst_verified_error_ft": worst,
-                                        "verified_over_target": sum(e > ERROR_TARGET_FT for e in errors)}
+                                        "verified_over_target": sum(e > ERROR_TARGET_FT for e in errors),
+                                        "verified_on_the_refined_mesh": refined}
         print(f"| {problem.upper()} | {counts['optimal']} | {counts['unverified']} | {counts['infeasible']} | "
               f"{counts['failed']} | {counts['no trim']} | {'-' if worst is None else f'{worst:.3g}'} |")
+    refined = {problem: summary["problems"][problem]["verified_on_the_refined_mesh"] for problem in ("cto", "rto")}
+    print(f"verified on the refined mesh (optimal/case.py): CTO {refined['cto']}, RTO {refined['rto']}")
     met = all(p["counts"].get("unverified", 0) == 0 and p["counts"].get("failed", 0) == 0
               and p["verified_over_target"] == 0 for p in summary["problems"].values())
     summary["target_met"] = met
