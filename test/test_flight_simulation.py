@@ -249,6 +249,9 @@ def simulation():
      "reference start_time_s = None must be a finite number"),
     (lambda s: s.set_reference(FlightReference("cto", 12.5, 700.0, {"time_s": [0.0, 1.0]})),
      "reference trajectory must be a Trajectory, got dict"),
+    (lambda s: FlightReference("rto", 12.5, 700.0, Trajectory(LEVEL.time_s, {
+        **{name: LEVEL[name] for name in LEVEL.names}, "power_fraction": np.full(len(LEVEL), 1.5)})),
+     "reference power_fraction from 1.5 to 1.5 is outside its valid range [0, 1]"),
     (lambda s: Trajectory([0.0, 1.0], {"w_ft_s": [0.0, 0.0]}), "trajectory lacks u_ft_s, pitch_deg"),
     (lambda s: Trajectory([0.0, 0.0], {name: [0.0, 0.0] for name in REQUIRED}),
      "trajectory time_s must start at 0 and increase strictly"),

@@ -14,6 +14,9 @@ from ..model.trajectory import Trajectory
 from ..takeoff.rules import PROBLEMS
 
 
+POWER_FRACTION_SLACK = 1e-6
+
+
 @dataclass(frozen=True)
 class FlightReference:
     """``trajectory`` of ``problem`` (cto or rto) starting at simulated time ``start_time_s``."""
@@ -36,7 +39,12 @@ class FlightReference:
         states, controls = self.trajectory.states().T, self.trajectory.controls().T
         object.__setattr__(self, "_states", states)
         object.__setattr__(self, "_controls", controls)
-        object.__setattr__(self, "_power_fractions", self.trajectory.power_fractions())
+        fractions = self.trajectory.power_fractions()
+        # more than P_a no engine gives, less than none; an optimum may sit 1e-8 outside its bounds (IPOPT)
+        if fractions.min() < -POWER_FRACTION_SLACK or fractions.max() > 1.0 + POWER_FRACTION_SLACK:
+            raise ParameterError(f"reference power_fraction from {fractions.min():g} to {fractions.max():g} is "
+                                 f"outside its valid range [0, 1]")
+        object.__setattr__(self, "_power_fractions", np.clip(fractions, 0.0, 1.0))
         object.__setattr__(self, "_final_climb_rate", climb_rate_ft_s(states[-1]))
         object.__setattr__(self, "_final_ground_speed", ground_speed_ft_s(states[-1]))
 
