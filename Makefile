@@ -10,7 +10,7 @@ MSG_FILES := $(shell find msg_defs/tiltrotor_msgs)
 export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
 export ROS_DOMAIN_ID ?= 77
 
-.PHONY: venv interfaces test demo figures bench clean reference-answers mutation
+.PHONY: venv interfaces test demo figures docs bench clean reference-answers mutation
 
 venv: $(STAMP)
 
@@ -43,6 +43,11 @@ test: $(STAMP)
 # the bag goes to bags/, the logs, timeline (demo.json) and figure (demo.png) to out/demo/.
 demo: $(STAMP)
 	$(BIN)/tiltrotor demo --out out/demo
+
+# The tables of docs/ that come from measured JSON in bench/, rewritten between their markers (bench/doc_tables.py);
+# test/test_doc_tables.py fails when one is stale.
+docs: $(PIP_STAMP)
+	$(BIN)/python bench/doc_tables.py
 
 figures: $(STAMP)
 	$(BIN)/tiltrotor fit-figures --out docs/figures

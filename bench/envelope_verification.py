@@ -25,6 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
+from doc_tables import envelope_table  # the table docs/results.md shows
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
@@ -81,8 +83,6 @@ def main(argv=None) -> dict:
     wall = time.perf_counter() - started
     summary = {"cases": len(rows), "wall_time_s": wall, "problems": {}}
     print(f"{len(rows)} cases in {wall / 60:.1f} min, {args.jobs} processes")
-    print("| problem | verified | unverified | infeasible | failed | no trim | worst error among verified (ft) |")
-    print("|---|---|---|---|---|---|---|")
     for problem in ("cto", "rto"):
         counts = Counter(row[problem]["status"] for row in rows)
         errors = [row[problem]["max_resimulation_error_ft"] for row in rows if row[problem]["status"] == "optimal"]
@@ -91,8 +91,7 @@ def main(argv=None) -> dict:
         summary["problems"][problem] = {"counts": dict(counts), "worst_verified_error_ft": worst,
                                         "verified_over_target": sum(e > ERROR_TARGET_FT for e in errors),
                                         "verified_on_the_refined_mesh": refined}
-        print(f"| {problem.upper()} | {counts['optimal']} | {counts['unverified']} | {counts['infeasible']} | "
-              f"{counts['failed']} | {counts['no trim']} | {'-' if worst is None else f'{worst:.3g}'} |")
+    print("\n".join(envelope_table(summary)))
     refined = {problem: summary["problems"][problem]["verified_on_the_refined_mesh"] for problem in ("cto", "rto")}
     print(f"verified on the refined mesh (optimal/case.py): CTO {refined['cto']}, RTO {refined['rto']}")
     met = all(p["counts"].get("unverified", 0) == 0 and p["counts"].get("failed", 0) == 0

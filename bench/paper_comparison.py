@@ -14,6 +14,7 @@ import json
 import time
 from pathlib import Path
 
+from doc_tables import sensitivity  # the table docs/results.md shows
 from tiltrotor_advisor.model.parameters import MODEL_PRESETS, Parameters
 from tiltrotor_advisor.optimal.case import solve_case
 from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
@@ -50,23 +51,15 @@ def main():
                              "iterations": result.iterations, "start": result.start,
                              "starts": result.starts, "wall_time_s": time.perf_counter() - started,
                              "max_resimulation_error_ft": result.max_resimulation_error_ft,
-                             "verification": result.verification,
+                             "verification": result.verification, "mesh_nodes": result.inputs["mesh_nodes"],
                              "terminal": result.terminal,
                              "rotor_speed_range": [float(omega_ratio.min()), float(omega_ratio.max())]}
             rows.append(row)
             print(json.dumps({"case": name, "transcription": transcription,
                               "cto": row["cto"]["runway_ft"], "rto": row["rto"]["runway_ft"]}), flush=True)
     Path(args.out).write_text(json.dumps(rows, indent=2))
-    print("\n| case | transcription | CTO ft | paper | diff | RTO ft | paper | diff |")
-    print("|---|---|---|---|---|---|---|---|")
-    for row in rows:
-        cells = []
-        for kind in ("cto", "rto"):
-            r = row[kind]
-            value = "failed" if r["runway_ft"] is None else f"{r['runway_ft']:,.0f}"
-            diff = "" if r["runway_ft"] is None else f"{r['difference_percent']:+.1f} %"
-            cells += [value, f"{r['paper_ft']:,}", diff]
-        print(f"| {row['case']} | {row['transcription']} | " + " | ".join(cells) + " |")
+    print()
+    print("\n".join(sensitivity(rows, f"The {args.model} model" + "".join(f", {item}" for item in args.set))))
 
 
 if __name__ == "__main__":

@@ -298,13 +298,13 @@ class TakeoffSimulation:
         if ref is None:  # hold the delay's controls
             u0 = u1 = self._u
         else:
-            k0, k1 = ref.power_fraction_at(t0), ref.power_fraction_at(until)
-            x_ref, u_ref = ref.at(t0)
+            x_ref, u_ref, k0 = ref.at(t0)
+            _, u_ref_end, k1 = ref.at(until)
             if 0.0 <= t0 - ref.start_time_s <= ref.end_s:
                 record_errors(self.tracking, x0, x_ref)
             correction = feedback(x0, x_ref, self.gains, self.governor)
             u0 = clipped(u_ref + correction, x0[ROTOR_SPEED], self.params)
-            u1 = clipped(ref.at(until)[1] + correction, x0[ROTOR_SPEED], self.params)
+            u1 = clipped(u_ref_end + correction, x0[ROTOR_SPEED], self.params)
         x1 = np.array(self._flight(x0, u0, u1, t0 - self._fail_t, duration, self._p_before, self._air.vector,
                                    k0, k1)).ravel()
         self._t, self._x, self._u, self.power_fraction = until, x1, u1, k1
