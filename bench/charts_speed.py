@@ -25,6 +25,23 @@ def _base_tables(markdown: str) -> list[str]:
     return [line for line in markdown.split("## Wind correction")[0].splitlines() if line.startswith("|")]
 
 
+def check_maximum_weight(limit: dict) -> list[str]:
+    """What is wrong with a solved maximum weight (nothing: []): it fits the runway and 25 lb more does not (to
+    the tolerance of the search), and it is one of the weights that fit, never a root estimate beyond the
+    runway.  (Moved here from test/test_charts.py with the real searches, for time.)"""
+    runway, problems = limit["runway_ft"], []
+    evaluations = {float(w): v for w, v in limit["evaluations"].items()}
+    fitting = [w for w, v in evaluations.items() if v is not None and v <= runway]
+    failing = [w for w, v in evaluations.items() if v is None or v > runway]
+    if not (max(fitting) <= limit["maximum_weight_lb"] + 25.0 and min(failing) >= limit["maximum_weight_lb"] - 25.0):
+        problems.append("the weights evaluated that fit and that do not overlap the answer")
+    if round(limit["maximum_weight_lb"]) not in fitting or round(limit["first_weight_not_fitting_lb"]) not in failing:
+        problems.append("the answer is not a weight evaluated to fit, or the next one not to")
+    if not 0.0 < limit["first_weight_not_fitting_lb"] - limit["maximum_weight_lb"] <= 2 * 25.0:
+        problems.append("the bracket is wider than twice the 25 lb tolerance")
+    return [f"{limit['ambient']}, {runway:,.0f} ft: {problem}" for problem in problems]
+
+
 def main() -> dict:
     with tempfile.TemporaryDirectory() as out:
         started = time.perf_counter()
@@ -34,15 +51,20 @@ def main() -> dict:
         data = json.loads(Path(out, "charts.json").read_text()) if done.returncode == 0 else {}
         tables = _base_tables(Path(out, "charts.md").read_text()) if done.returncode == 0 else []
     evaluations = sum(len(m.get("evaluations", {})) for m in data.get("maximum_weight", []))
+    wrong = [problem for m in data.get("maximum_weight", []) if m["status"] == "solved"
+             for problem in check_maximum_weight(m)]
     figures = {"wall_s": wall, "exit_code": done.returncode, "analyses": len(data.get("points", [])),
                "maximum_weight_evaluations": evaluations, "target_s": TARGET_S, "ratio_to_target": wall / TARGET_S,
                "meets_target": done.returncode == 0 and wall < TARGET_S,
-               "tables_as_in_docs": tables == _base_tables(DOCS.read_text())}
+               "tables_as_in_docs": tables == _base_tables(DOCS.read_text()),
+               "solved_maximum_weights": sum(m["status"] == "solved" for m in data.get("maximum_weight", [])),
+               "maximum_weight_problems": wrong}
     print(f"charts --jobs 2 (defaults): {wall:.1f} s wall ({wall / 60:.1f} min), exit {done.returncode}, "
           f"{figures['analyses']} chart points, {evaluations} weights known to the maximum-weight searches; "
           f"{figures['ratio_to_target']:.2f} of the {TARGET_S:.0f} s target: "
           f"{'met' if figures['meets_target'] else 'not met'}; tables as in docs/charts.md: "
-          f"{figures['tables_as_in_docs']}", flush=True)
+          f"{figures['tables_as_in_docs']}; {figures['solved_maximum_weights']} maximum weights solved, "
+          f"{'each consistent' if not wrong else 'NOT consistent: ' + '; '.join(wrong)}", flush=True)
     figures["wind_correction"] = wind_correction()
     return figures
 
@@ -68,6 +90,8 @@ def wind_correction() -> dict:
               "headwind_shortens_the_field_length": by_wind[5.0]["field_length_required_ft"]
               < by_wind[0.0]["field_length_required_ft"],
               "headwind_raises_the_maximum_weight": limits[5.0] > limits[0.0],
+              "each_maximum_weight_consistent": not any(check_maximum_weight(m) for m in wind["maximum_weight"]
+                                                        if m["status"] == "solved"),
               "table_says_so": "| calm | +10 kn (+5 used) |" in text and "25.105(d)(1)" in text}
     figures = {"exit_code": 0, "field_length_required_ft": {str(k): v["field_length_required_ft"]
                                                             for k, v in by_wind.items()},

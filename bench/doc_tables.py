@@ -183,6 +183,38 @@ def decision_line(reference: dict) -> list:
     return [f"Nominal, from {REFERENCE_SOURCE}: {_tdp_sentence(nominal)}."]
 
 
+def solver_speed(results: dict) -> list:
+    """bench/solver_speed.py's figures in bench/results.json: cold and warm solves, and the paper's method."""
+    figures, when = results["solver_speed"], results.get("measured", {}).get("solver_speed", {})
+    lines = [f"Measured {when.get('date', 'at an unrecorded date')} (commit {when.get('commit', 'unknown')}), "
+             f"`cd bench && ../.venv/bin/python run_all.py --only solver_speed`:", "",
+             "| problem | transcription | cold | of which build | iterations | warm +100 lb | warm +500 lb | "
+             "warm, failure 1 ft higher | runway |", "|---|---|---|---|---|---|---|---|---|"]
+    for problem in PROBLEMS:
+        for transcription in ("radau", "paper"):
+            entry = figures[f"{problem}_{transcription}"]
+            warm = [f"{case['median_s'] * 1e3:.0f} ms, {case['iterations']} it"
+                    for case in entry["warm_cases"].values()]
+            lines.append(f"| {problem.upper()} | {transcription} | {entry['median_cold_s']:.3f} s | "
+                         f"{entry['median_build_s']:.3f} s | {entry['iterations']} | " + " | ".join(warm)
+                         + f" | {entry['runway_ft']:.1f} ft |")
+    lines += ["", "| problem | SLSQP + finite differences | IPOPT + exact derivatives | ratio | same answer |",
+              "|---|---|---|---|---|"]
+    for problem in PROBLEMS:
+        base = figures[f"{problem}_baseline"]
+        same = (f"{base['ipopt_paper_runway_ft']:.1f} ft both"
+                if abs(base["slsqp_runway_ft"] - base["ipopt_paper_runway_ft"]) < 0.05
+                else f"{base['slsqp_runway_ft']:.1f} / {base['ipopt_paper_runway_ft']:.1f} ft")
+        lines.append(f"| {problem.upper()} | {base['slsqp_s']:.1f} s, {base['slsqp_iterations']} iterations | "
+                     f"{base['ipopt_paper_s']:.3f} s | {base['speed_ratio']:.0f}x | {same} |")
+    first, vm = figures["first_compile"], figures["cto_radau_virtual_machine"]
+    lines += ["", f"- One-off, the first run on a machine (empty cache): the trim and pilot-delay functions "
+                  f"{first['initial_condition_with_compile_s']:.1f} s, the per-point functions of one ODE kind "
+                  f"{first['build_with_compile_s']:.1f} s; without compiling (`TILTROTOR_COMPILE=0`) the cold "
+                  f"CTO takes {vm['median_cold_s']:.1f} s."]
+    return lines
+
+
 BLOCKS = {  # name: (document, JSON files from the repository's root, renderer)
     "paper-comparison": ("docs/results.md",
                          ("bench/paper_comparison.json", "bench/paper_comparison_paper_model.json"), paper_comparison),
@@ -192,6 +224,7 @@ BLOCKS = {  # name: (document, JSON files from the repository's root, renderer)
     "envelope-verification": ("docs/results.md", ("bench/envelope_verification.json",), envelope),
     "decision-nominal": ("docs/results.md", ("test/reference_answers.json",), decision_summary),
     "decision-nominal-readme": ("README.md", ("test/reference_answers.json",), decision_line),
+    "solver-speed": ("docs/benchmarks.md", ("bench/results.json",), solver_speed),
 }
 
 

@@ -1,6 +1,8 @@
 """Issue 24: every answer verified across the envelope.
 
 Run: .venv/bin/python bench/envelope_verification.py [--weights 10000 10500 ...] [--jobs 2] [--out FILE]
+     .venv/bin/python bench/envelope_verification.py --resolve-unsettled EARLIER.json --out FILE
+     (the second: only the cases of an earlier sweep that were unverified or failed, solved again)
      (part of `make bench`; the full grid is 13 weights x 2 governors x 3 lift-off speeds x 4 failure heights x
      3 winds = 936 cases of CTO and RTO, about an hour on two cores)
 
@@ -64,6 +66,25 @@ def solve_one(case: dict) -> dict:
     return row
 
 
+UNSETTLED = ("unverified", "failed")
+
+
+def summarise(rows: list, wall_s: float) -> dict:
+    """Counts per problem, the worst verified error, how many were verified on a refined mesh, the target."""
+    summary = {"cases": len(rows), "wall_time_s": wall_s, "problems": {}}
+    for problem in ("cto", "rto"):
+        counts = Counter(row[problem]["status"] for row in rows)
+        errors = [row[problem]["max_resimulation_error_ft"] for row in rows if row[problem]["status"] == "optimal"]
+        worst = float(np.max(errors)) if errors else None
+        refined = sum(row[problem].get("mesh_nodes", 21) != 21 for row in rows if row[problem]["status"] == "optimal")
+        summary["problems"][problem] = {"counts": dict(counts), "worst_verified_error_ft": worst,
+                                        "verified_over_target": sum(e > ERROR_TARGET_FT for e in errors),
+                                        "verified_on_the_refined_mesh": refined}
+    summary["target_met"] = all(p["counts"].get("unverified", 0) == 0 and p["counts"].get("failed", 0) == 0
+                                and p["verified_over_target"] == 0 for p in summary["problems"].values())
+    return summary
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--weights", type=float, nargs="*", default=WEIGHTS_LB)
@@ -73,35 +94,51 @@ def main(argv=None) -> dict:
     parser.add_argument("--winds", type=float, nargs="*", default=WINDS_KN)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=ROOT / "out" / "envelope_verification.json")
+    parser.add_argument("--resolve-unsettled", type=Path, metavar="JSON",
+                        help="instead of a sweep: solve again, with the code of today, the cases of this earlier "
+                             "sweep whose CTO or RTO was unverified or failed, keep every other row as it is, "
+                             "and write the whole sweep (its summary says which rows were solved again)")
     args = parser.parse_args(argv)
-    cases = [dict(weight_lb=w, governor=g, liftoff_speed_kn=v, failure_height_ft=h, wind_kn=wind)
-             for w, g, v, h, wind in itertools.product(args.weights, args.governors, args.liftoff_speeds,
-                                                       args.heights, args.winds)]
+    earlier = None
+    if args.resolve_unsettled:
+        earlier = json.loads(args.resolve_unsettled.read_text())
+        cases = [{key: row[key] for key in ("weight_lb", "governor", "liftoff_speed_kn", "failure_height_ft",
+                                            "wind_kn")}
+                 for row in earlier["rows"] if row["cto"]["status"] in UNSETTLED or row["rto"]["status"] in UNSETTLED]
+    else:
+        cases = [dict(weight_lb=w, governor=g, liftoff_speed_kn=v, failure_height_ft=h, wind_kn=wind)
+                 for w, g, v, h, wind in itertools.product(args.weights, args.governors, args.liftoff_speeds,
+                                                           args.heights, args.winds)]
     started = time.perf_counter()
     with ProcessPoolExecutor(args.jobs) as pool:
         rows = list(pool.map(solve_one, cases))
     wall = time.perf_counter() - started
-    summary = {"cases": len(rows), "wall_time_s": wall, "problems": {}}
+    if earlier is not None:
+        again = {tuple(case.values()): row for case, row in zip(cases, rows)}
+        key = ("weight_lb", "governor", "liftoff_speed_kn", "failure_height_ft", "wind_kn")
+        rows = [again.get(tuple(row[k] for k in key), row) for row in earlier["rows"]]
+        print(f"{len(cases)} unsettled cases of {args.resolve_unsettled} solved again in {wall / 60:.1f} min")
+        wall = earlier["summary"]["wall_time_s"] + wall
+    summary = summarise(rows, wall)
+    if earlier is not None:
+        summary["solved_again"] = {"cases": cases, "at_commit": _commit(),
+                                   "before": {p: earlier["summary"]["problems"][p]["counts"] for p in ("cto", "rto")}}
     print(f"{len(rows)} cases in {wall / 60:.1f} min, {args.jobs} processes")
-    for problem in ("cto", "rto"):
-        counts = Counter(row[problem]["status"] for row in rows)
-        errors = [row[problem]["max_resimulation_error_ft"] for row in rows if row[problem]["status"] == "optimal"]
-        worst = float(np.max(errors)) if errors else None
-        refined = sum(row[problem].get("mesh_nodes", 21) != 21 for row in rows if row[problem]["status"] == "optimal")
-        summary["problems"][problem] = {"counts": dict(counts), "worst_verified_error_ft": worst,
-                                        "verified_over_target": sum(e > ERROR_TARGET_FT for e in errors),
-                                        "verified_on_the_refined_mesh": refined}
     print("\n".join(envelope_table(summary)))
     refined = {problem: summary["problems"][problem]["verified_on_the_refined_mesh"] for problem in ("cto", "rto")}
     print(f"verified on the refined mesh (optimal/case.py): CTO {refined['cto']}, RTO {refined['rto']}")
-    met = all(p["counts"].get("unverified", 0) == 0 and p["counts"].get("failed", 0) == 0
-              and p["verified_over_target"] == 0 for p in summary["problems"].values())
-    summary["target_met"] = met
+    met = summary["target_met"]
     print(f"target (every case verified or infeasible, none optimal over {ERROR_TARGET_FT} ft): "
           f"{'met' if met else 'NOT met'}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"summary": summary, "rows": rows}, indent=1, default=str))
     return summary
+
+
+def _commit() -> str:
+    import subprocess
+    done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT)
+    return done.stdout.strip() or "unknown"
 
 
 if __name__ == "__main__":

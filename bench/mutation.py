@@ -6,7 +6,8 @@ Run: make mutation                  (all groups, two at a time; hours: see docs/
 
 Each group mutates some modules and runs a fast subset of the tests against every mutant, each in a fresh
 interpreter (so no cache built by the unmutated code survives into a mutant's run) with TILTROTOR_COMPILE=0
-(CasADi's interpreter: a compile per mutant would take longer than its tests).  The mutants are made in a
+(CasADi's interpreter: a compile per mutant would take longer than its tests), except the groups that mutate
+no model source, which load the compiled model built once (``_environment``).  The mutants are made in a
 clone of the committed tree (uncommitted changes are not tested), never in this checkout.  The operators
 are cosmic-ray's, one replacement per arithmetic operator and comparison (OPERATORS_LEFT_OUT says which
 and why); a line marked `# pragma: no mutate` is left alone (none is today).  Prints the score per module and writes every
@@ -72,16 +73,19 @@ GROUPS = {
         "modules": ["advisory/failure_response.py", "advisory/lockstep.py"],
         "tests": ["test/test_failure_response.py"],
         "timeout_s": 900.0,
+        "compiled": True,
     },
     "advice": {
         "modules": ["advisory/advice.py", "advisory/wind.py"],
         "tests": ["test/test_wind.py", "test/test_advice_from_state.py", "test/test_closed_loop.py"],
         "timeout_s": 900.0,
+        "compiled": True,
     },
     "performance": {
         "modules": ["advisory/performance.py"],
         "tests": ["test/test_performance.py"],
         "timeout_s": 600.0,
+        "compiled": True,
     },
     "security": {
         "modules": ["security/authentication.py", "security/keys.py"],
@@ -137,7 +141,8 @@ def _start_workers(name: str, work: Path, count: int, log) -> tuple[list, list[s
         port = _free_port()
         log(f"[{name}] worker {index} on port {port} in {clone}")
         workers.append(subprocess.Popen([str(BIN / "cosmic-ray"), "http-worker", "--port", str(port)], cwd=clone,
-                                        env=_environment(clone), stdout=subprocess.DEVNULL,
+                                        env=_environment(clone, GROUPS[name].get("compiled", False)),
+                                        stdout=subprocess.DEVNULL,
                                         stderr=subprocess.DEVNULL))
         urls.append(f"http://127.0.0.1:{port}")
     for url, worker in zip(urls, workers):  # listening before the first mutant is sent
@@ -156,11 +161,20 @@ def _start_workers(name: str, work: Path, count: int, log) -> tuple[list, list[s
     return workers, urls
 
 
-def _environment(clone: Path) -> dict:
+def _environment(clone: Path, compiled: bool = False) -> dict:
+    """The mutants' environment.  A group that mutates no model source (``compiled``) runs on the compiled
+    model: its libraries are keyed by the source they were generated from, which no mutant of the group
+    changes, so they are built once (by the baseline run) in the shared cache next to the clones and loaded by
+    every mutant; the decision plans stay per clone (their key covers the advisory's source, so a mutant plans
+    afresh).  The other groups mutate the model, and a compile per mutant would take longer than its tests."""
     environment = dict(os.environ)
-    environment.update(TILTROTOR_COMPILE="0", TILTROTOR_CACHE_DIR=str(clone / ".cache"),
+    environment.update(TILTROTOR_CACHE_DIR=str(clone.parent / "compiled_cache" if compiled else clone / ".cache"),
                        TILTROTOR_PLAN_CACHE_DIR=str(clone / ".cache" / "plans"), PYTHONPATH=str(clone),
                        PATH=f"{BIN}{os.pathsep}{environment.get('PATH', '')}", PYTHONDONTWRITEBYTECODE="1")
+    if compiled:
+        environment.pop("TILTROTOR_COMPILE", None)
+    else:
+        environment["TILTROTOR_COMPILE"] = "0"
     return environment
 
 
@@ -169,7 +183,7 @@ def run_group(name: str, work: Path, log, workers: int = 1) -> dict:
     clone = _clone(work / name)
     config, session = clone / "mutation.toml", clone / "mutation.sqlite"
     config.write_text(_config(group, []))
-    environment = _environment(clone)
+    environment = _environment(clone, group.get("compiled", False))
 
     def step(*command):
         log(f"[{name}] {' '.join(command)}")
@@ -249,7 +263,7 @@ def recheck(results_path: Path, work: Path, log, groups=tuple(GROUPS)) -> dict:
         if clone.exists():
             shutil.rmtree(clone)
         subprocess.run(["git", "clone", "--quiet", "--local", str(ROOT), str(clone)], check=True)
-        environment = _environment(clone)
+        environment = _environment(clone, spec.get("compiled", False))
         still = []
         for survivor in group["survivors"]:
             module = clone / "tiltrotor_advisor" / survivor["module"]

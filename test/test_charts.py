@@ -60,20 +60,6 @@ def test_charts_bad_input_is_refused_before_any_solve(argv, message, capsys, tmp
     assert not list(tmp_path.iterdir())
 
 
-def _check_point_and_maximum_weight(data: dict, runway_ft: float) -> None:
-    """The chart's point is solved and fits; its maximum weight fits the runway and 25 lb more does not (to the
-    tolerance of the search), and it is one of the weights that fit, never a root estimate beyond the runway."""
-    point, limit = data["points"][0], data["maximum_weight"][0]
-    assert point["status"] == "solved" and point["field_length_required_ft"] < runway_ft
-    assert limit["status"] == "solved" and 14000.0 < limit["maximum_weight_lb"] < 16000.0
-    evaluations = {float(w): v for w, v in limit["evaluations"].items()}
-    fitting = [w for w, v in evaluations.items() if v is not None and v <= runway_ft]
-    failing = [w for w, v in evaluations.items() if v is None or v > runway_ft]
-    assert max(fitting) <= limit["maximum_weight_lb"] + 25.0 and min(failing) >= limit["maximum_weight_lb"] - 25.0
-    assert round(limit["maximum_weight_lb"]) in fitting and round(limit["first_weight_not_fitting_lb"]) in failing
-    assert 0.0 < limit["first_weight_not_fitting_lb"] - limit["maximum_weight_lb"] <= 2 * 25.0
-
-
 def test_the_regulatory_wind_factoring_is_25_105_d_1():
     from tiltrotor_advisor.takeoff.rules import factored_wind_kn
     assert factored_wind_kn(10.0) == 5.0 and factored_wind_kn(-10.0) == -15.0 and factored_wind_kn(0.0) == 0.0
@@ -89,16 +75,23 @@ def test_charts_bad_winds_are_refused_before_any_solve(argv, message, capsys, tm
     assert not list(tmp_path.iterdir())
 
 
-def test_charts_end_to_end_a_point_and_its_maximum_weight(tmp_path):
-    """One weight, one ambient, one runway, calm: the chart's point and maximum weight, its table and figure.
-    (Each chart solves a TDP and a maximum-weight search, about two minutes beside another test worker; the
-    wind-corrected chart, twice that, is checked end to end by bench/charts_speed.py in `make bench`.)"""
+def test_charts_end_to_end_a_point_and_a_runway_no_weight_fits(tmp_path):
+    """One weight, one ambient, calm, on processes: the chart's point solved, its table and figure, and the
+    maximum weight for a 300 ft runway, which no weight from 10,000 lb fits (two decision analyses: 14,000 and
+    10,000 lb).  The maximum-weight root itself is tested above on known field lengths; the root found from
+    real analyses, with the same checks (charts_speed.check_maximum_weight), and the wind-corrected chart are
+    `make bench`'s (bench/charts_speed.py: the default charts against docs/charts.md), for time."""
     done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "charts", "--weights", "14000",
-                           "--ambient", "0:isa", "--runways", "800", "--jobs", "2", "--out", str(tmp_path)],
+                           "--ambient", "0:isa", "--runways", "300", "--jobs", "2", "--out", str(tmp_path)],
                           capture_output=True, text=True, env=ENV, timeout=1200)
     assert done.returncode == 0, done.stderr
     data = json.loads((tmp_path / "charts.json").read_text())
-    _check_point_and_maximum_weight(data, 800.0)
+    point, limit = data["points"][0], data["maximum_weight"][0]
+    assert point["status"] == "solved" and 600.0 < point["field_length_required_ft"] < 1000.0
+    assert point["weight_lb"] == 14000.0 and point["tdp"]["speed_kn"] > 0.0
+    assert limit["maximum_weight_lb"] is None and limit["status"] == "no weight from 10,000 lb fits"
     text = (tmp_path / "charts.md").read_text()
-    assert "| 800 |" in text and "## Wind correction" not in text and "wind_correction" not in data
+    assert f"| {point['ambient']} | 14,000 | {point['field_length_required_ft']:,.0f} |" in text
+    assert f"| {limit['ambient']} | 300 | - | no weight from 10,000 lb fits |" in text
+    assert "## Wind correction" not in text and "wind_correction" not in data
     assert (tmp_path / "charts.png").stat().st_size > 20_000

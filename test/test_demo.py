@@ -43,8 +43,14 @@ def _read_with_rosbags(bag: str) -> dict:
     return counts
 
 
-def test_demo_continues_after_a_failure_at_10_ft(tmp_path):
-    result = _demo(tmp_path, *reference_answers.DEMO_RUNS["failure_at_10ft"])
+def test_the_10_ft_demo_authenticated_continues_as_without_and_the_bag_shows_every_message_signed(tmp_path):
+    """The demo's own scenario (an engine failure at 10 ft), every node with one key (issue 16): the takeoff
+    is the reference answer flown without a key (test/reference_answers.py flies it so) to its 0.01 ft, every
+    recorded state, advisory and reference authenticates and is in sequence; with another key none does; a key
+    others can read is refused.  (One run for both: the ground-roll demo below flies without a key.)"""
+    from tiltrotor_advisor.security.keys import write_key
+    key = write_key(tmp_path / "auth.key")
+    result = _demo(tmp_path, *reference_answers.DEMO_RUNS["failure_at_10ft"], "--auth-key-file", str(key))
     _is_the_reference_answer(result, "failure_at_10ft")
     decision, runway = result["decision"], result["runway"]
     assert decision["detected"]["action"] == "CONTINUE"
@@ -52,12 +58,33 @@ def test_demo_continues_after_a_failure_at_10_ft(tmp_path):
     assert runway["kind"] == "CTO" and runway["used_ft"] == pytest.approx(runway["planned_ft"], abs=5.0)
     assert 650.0 < runway["planned_ft"] < 800.0
     assert result["tracking"]["height_ft"]["max_abs"] < 2.0
-    assert result["advisory_status"]["INPUT_INVALID"] == 0
+    assert result["advisory_status"]["INPUT_REJECTED"] == 0 and result["advisory_status"]["INPUT_INVALID"] == 0
     assert (tmp_path / "out" / "demo.png").stat().st_size > 10_000
     counts = _read_with_rosbags(result["run"]["bag"])
     assert counts["/tiltrotor/state"] == result["recording"]["states"] > 300
     assert counts["/tiltrotor/reference/active"] == 1 and counts["states_without_advisory"] == 0
     assert all(code == 0 for code in result["run"]["exit_codes"].values())
+
+    auth = result["authentication"]
+    assert auth["all_authentic"], auth
+    topics = auth["topics"]
+    for topic in ("/tiltrotor/state", "/tiltrotor/advisory", "/tiltrotor/reference/cto", "/tiltrotor/reference/rto",
+                  "/tiltrotor/reference/active"):
+        assert topics[topic]["messages"] > 0 and topics[topic]["authentic"] == topics[topic]["messages"], topic
+    recorder_log = Path(result["run"]["logs"]["recorder"]).read_text()
+    summary = next(line for line in recorder_log.splitlines() if line.startswith("recorder: authentication:"))
+    assert "/tiltrotor/state" in summary and not re.search(r" [1-9][0-9]* not", summary), summary
+
+    other = write_key(tmp_path / "other.key")
+    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "analyze", result["run"]["bag"],
+                           "--auth-key-file", str(other), "--json"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    forged = json.loads(done.stdout)["authentication"]
+    assert not forged["all_authentic"] and all(c["authentic"] == 0 for c in forged["topics"].values())
+    other.chmod(0o644)
+    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "analyze", result["run"]["bag"],
+                           "--auth-key-file", str(other)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and "readable by group or others" in done.stderr and str(other) in done.stderr
 
 
 def test_demo_rejects_a_failure_on_the_ground_roll_before_the_tdp(tmp_path):
@@ -79,37 +106,6 @@ def test_demo_bad_input_exits_2_before_starting_anything(tmp_path):
                            "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=60)
     assert done.returncode == 2 and "20000" in done.stderr and "16000" in done.stderr
     assert not (tmp_path / "out" / "logs").exists()
-
-
-def test_an_authenticated_demo_signs_everything_and_the_bag_shows_it(tmp_path):
-    """Every node with one key (issue 16): the takeoff flies as without, every recorded state, advisory and
-    reference authenticates and is in sequence; with another key none does; a key others can read is refused."""
-    from tiltrotor_advisor.security.keys import write_key
-    key = write_key(tmp_path / "auth.key")
-    result = _demo(tmp_path, "--auth-key-file", str(key))
-    auth = result["authentication"]
-    assert auth["all_authentic"], auth
-    topics = auth["topics"]
-    for topic in ("/tiltrotor/state", "/tiltrotor/advisory", "/tiltrotor/reference/cto", "/tiltrotor/reference/rto",
-                  "/tiltrotor/reference/active"):
-        assert topics[topic]["messages"] > 0 and topics[topic]["authentic"] == topics[topic]["messages"], topic
-    assert result["decision"]["detected"]["action"] == "CONTINUE"
-    assert result["runway"]["kind"] == "CTO" and abs(result["runway"]["used_minus_planned_ft"]) < 10.0
-    assert result["advisory_status"]["INPUT_REJECTED"] == 0 and result["advisory_status"]["INPUT_INVALID"] == 0
-    recorder_log = Path(result["run"]["logs"]["recorder"]).read_text()
-    summary = next(line for line in recorder_log.splitlines() if line.startswith("recorder: authentication:"))
-    assert "/tiltrotor/state" in summary and not re.search(r" [1-9][0-9]* not", summary), summary
-
-    other = write_key(tmp_path / "other.key")
-    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "analyze", result["run"]["bag"],
-                           "--auth-key-file", str(other), "--json"], capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    forged = json.loads(done.stdout)["authentication"]
-    assert not forged["all_authentic"] and all(c["authentic"] == 0 for c in forged["topics"].values())
-    other.chmod(0o644)
-    done = subprocess.run([sys.executable, "-m", "tiltrotor_advisor.cli", "analyze", result["run"]["bag"],
-                           "--auth-key-file", str(other)], capture_output=True, text=True, timeout=300)
-    assert done.returncode == 2 and "readable by group or others" in done.stderr and str(other) in done.stderr
 
 
 def test_private_domains_are_drawn_from_the_slice_given_and_a_bad_slice_is_named(monkeypatch):

@@ -19,11 +19,12 @@ from ..takeoff.pilot_delay import InitialCondition, initial_condition
 
 CONTINUATION_STEPS = (0.5, 1.0)
 DEFAULT_NODES = 21
-# on the default mesh an optimum that does not re-fly is solved once more on twice the intervals, from itself
-# interpolated (solve_case): the long light-weight RTOs (10-15 s on 20 intervals) re-fly 2-7 ft off on the
-# default mesh and within 1 ft on 40 intervals (docs/results.md).  Other meshes are what they are asked to be
-# (the mesh study compares them).
-REFINED_NODES = 2 * (DEFAULT_NODES - 1) + 1
+# on the default mesh an optimum that does not re-fly, or a solve that does not converge, is solved again on
+# twice the intervals from itself interpolated, and then on four times (solve_case): the long light-weight RTOs
+# (10-15 s on 20 intervals) re-fly 2-60 ft off on the default mesh and within 1 ft on 40 or 80 intervals, and a
+# heavy CTO that IPOPT does not converge on 20 intervals is proven infeasible on 40 (docs/results.md).  Other
+# meshes are what they are asked to be (the mesh study compares them).
+REFINED_MESHES = tuple(factor * (DEFAULT_NODES - 1) + 1 for factor in (2, 4))  # 41 and 81 nodes
 
 
 def blend(start, target, fraction: float):
@@ -115,16 +116,26 @@ def _solve_multistart(opt, problem, procedure, params, governor, rate_limit_scal
     return chosen, attempts
 
 
-def _refined(opt, problem, initial, params, governor, rate_limit_scale, nodes, transcription, warm, integrator):
-    """(start, solution, warm) of the unverified optimum ``warm`` solved again on twice the intervals and
-    verified there, or None if that is not optimal and verified either."""
-    fine = optimizer(problem, transcription, REFINED_NODES - 1)
-    initial_bar = opt.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"][:AUGMENTED]
-    guess = fine.guess_from(opt, warm["x"], initial_bar)
-    solution, fine_warm = fine.solve(initial, params, governor, rate_limit_scale, guess=guess, integrator=integrator)
-    if solution.status != "optimal":
-        return None
-    return f"the {nodes}-node optimum, which does not re-fly, refined to {REFINED_NODES} nodes", solution, fine_warm
+def _refined(opt, problem, initial, params, governor, rate_limit_scale, nodes, transcription, warm, integrator,
+             status):
+    """(start, solution, warm, mesh nodes) of the default mesh's unverified optimum or unconverged last point
+    ``warm`` (``status``: unverified or failed) solved again on each of REFINED_MESHES, each from the one before:
+    the first answer that is optimal and verified, or, for a solve that did not converge, the first that IPOPT
+    proves infeasible; None when neither comes (the default mesh's answer stands)."""
+    what = "optimum, which does not re-fly," if status == "unverified" else "last point (no convergence)"
+    coarse, coarse_warm = opt, warm
+    for mesh in REFINED_MESHES:
+        fine = optimizer(problem, transcription, mesh - 1)
+        initial_bar = coarse.nlp_inputs(initial, params, governor, rate_limit_scale, with_guess=False)["p"][:AUGMENTED]
+        guess = fine.guess_from(coarse, coarse_warm["x"], initial_bar)
+        solution, fine_warm = fine.solve(initial, params, governor, rate_limit_scale, guess=guess,
+                                         integrator=integrator)
+        if solution.status == "optimal" or (status == "failed" and solution.status == "infeasible"):
+            return f"the {nodes}-node {what} refined to {mesh} nodes", solution, fine_warm, mesh
+        if solution.status != "unverified":  # no optimum to refine further from
+            return None
+        coarse, coarse_warm = fine, fine_warm
+    return None
 
 
 @dataclass
@@ -185,9 +196,10 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
     or with ``starts="profile"`` the profile guess alone.  ``check`` verifies the
     answer (verification.py, re-flown with ``integrator``): one that does not re-fly is ``unverified``.
     ``max_iterations`` caps IPOPT (warm or profile start only): a solve that reaches it is reported ``failed``.
-    Uncapped, cold and on the default mesh, an optimum that does not re-fly is solved once more on
-    REFINED_NODES from itself (``_refined``); if that one re-flies it is the answer (``inputs["mesh_nodes"]``
-    says which mesh; the warm start stays the default mesh's, for neighbours on it).
+    Uncapped, cold and on the default mesh, an optimum that does not re-fly, or a solve that does not converge,
+    is solved again on REFINED_MESHES from itself (``_refined``); the first verified optimum there is the answer,
+    or, for one that did not converge, the first proof of infeasibility (``inputs["mesh_nodes"]`` says which
+    mesh; the warm start stays the default mesh's, for neighbours on it).
     """
     initial = initial or initial_condition(procedure, params)
     opt = optimizer(problem, transcription, nodes - 1)
@@ -202,13 +214,13 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
                                                                    rate_limit_scale, nodes, transcription,
                                                                    initial, check, integrator)
     mesh_nodes = nodes
-    if solution.status == "unverified" and check and warm is None and max_iterations is None \
+    if solution.status in ("unverified", "failed") and check and warm is None and max_iterations is None \
             and nodes == DEFAULT_NODES:
         refined = _refined(opt, problem, initial, params, governor, rate_limit_scale, nodes, transcription,
-                           warm_next, integrator)
+                           warm_next, integrator, solution.status)
         if refined is not None:  # the warm start stays the requested mesh's, for the neighbours on it
-            (start, solution, _), mesh_nodes = refined, REFINED_NODES
-            attempts = attempts + [refined]
+            start, solution, _, mesh_nodes = refined
+            attempts = attempts + [refined[:3]]
     optimal = solution.status == "optimal"
     return CaseResult(
         problem=problem, status=solution.status, solver_status=solution.solver_status,
