@@ -72,7 +72,7 @@ class EvenSpline:
         return cls(CubicSplineBasis(np.r_[-y[:0:-1], y]), np.r_[values[:0:-1], values])
 
     def __call__(self, m):
-        return sum(float(v) * b for v, b in zip(self.values, self.basis(m)))
+        return self.basis.combined(self.values, m)
 
 
 @dataclass(frozen=True)

@@ -97,13 +97,18 @@ class CubicSplineBasis:
         self._pieces = [CubicSpline(self.nodes, identity[j], bc_type="not-a-knot").c for j in range(len(self.nodes))]
 
     def __call__(self, y) -> list:
-        breaks = self.nodes
-        values = []
-        for c in self._pieces:  # c: (4, n_pieces), polynomial in (y - breaks[piece])
-            polys = [((float(c[0, i]) * (y - breaks[i]) + float(c[1, i])) * (y - breaks[i]) + float(c[2, i]))
-                     * (y - breaks[i]) + float(c[3, i]) for i in range(c.shape[1])]
-            values.append(_piecewise(y, breaks[1:-1], polys))
-        return values
+        return [self._evaluate(c, y) for c in self._pieces]
+
+    def combined(self, values, y):
+        """sum_j values_j B_j(y), as one piecewise cubic: the pieces' coefficients are combined first, so a
+        spline through n nodes costs n pieces, not the n x n of summing its basis (the same function)."""
+        return self._evaluate(sum(float(v) * c for v, c in zip(values, self._pieces)), y)
+
+    def _evaluate(self, c, y):
+        breaks = self.nodes  # c: (4, n_pieces), polynomial in (y - breaks[piece])
+        polys = [((float(c[0, i]) * (y - breaks[i]) + float(c[1, i])) * (y - breaks[i]) + float(c[2, i]))
+                 * (y - breaks[i]) + float(c[3, i]) for i in range(c.shape[1])]
+        return _piecewise(y, breaks[1:-1], polys)
 
 
 @lru_cache(maxsize=None)
