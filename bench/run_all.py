@@ -40,9 +40,13 @@ RESULTS = Path(__file__).with_name("results.json")
 
 
 def _commit() -> str:
-    done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                          cwd=Path(__file__).parent)
-    return done.stdout.strip() or "unknown"
+    """HEAD, with "+changes" when the code in the working tree (the package, the benchmarks) differs from it: the
+    figures are of the tree, not of HEAD."""
+    here = Path(__file__).parent
+    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=here)
+    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ":(top)tiltrotor_advisor",
+                            ":(top)bench/*.py"], capture_output=True, text=True, cwd=here).stdout.strip()
+    return (head.stdout.strip() or "unknown") + ("+changes" if dirty else "")
 
 
 def main(argv=None) -> None:
@@ -51,6 +55,7 @@ def main(argv=None) -> None:
                         help=f"these benchmarks only (of {', '.join(BENCHMARKS)})")
     args = parser.parse_args(argv)
     names = args.only or list(BENCHMARKS)
+    commit = _commit()  # before anything is written
     results = json.loads(RESULTS.read_text()) if args.only and RESULTS.exists() else {}
     measured = results.setdefault("measured", {})
     for name in BENCHMARKS:  # figures of a whole run before each benchmark carried its own date
@@ -60,7 +65,7 @@ def main(argv=None) -> None:
     for name in names:
         started = time.strftime("%Y-%m-%d %H:%M")
         results[name] = BENCHMARKS[name]()
-        measured[name] = {"date": started, "commit": _commit()}
+        measured[name] = {"date": started, "commit": commit}
     RESULTS.write_text(json.dumps(results, indent=2, default=str))
     print(f"wrote bench/results.json ({', '.join(names)})")
 
