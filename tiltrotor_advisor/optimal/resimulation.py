@@ -4,8 +4,8 @@ The optimal control history (rates piecewise constant for ``radau``, control val
 ``paper``) is integrated from the same initial state, interval after interval without ever resetting to the
 optimizer's states, and compared with the optimizer's states at the mesh points.  Two integrators
 (INTEGRATORS): ``cvodes``, CVODES (BDF, relative and absolute tolerance 1e-10), the reference; ``rk4``, the
-classical Runge-Kutta scheme with RK4_STEPS fixed steps per interval, six to nine times faster, for the
-answers that must come in time (what-ifs, re-plans, plans, sweeps).  On the nominal CTO and RTO the two agree
+classical Runge-Kutta scheme with RK4_STEPS fixed steps per interval on the compiled ODE, for the answers that
+must come in time (what-ifs, re-plans, plans, sweeps).  On the nominal CTO and RTO the two agree
 within 1e-4 ft (test_verification.py).
 """
 
@@ -25,16 +25,22 @@ RK4_STEPS = 8  # per mesh interval: 0.03-0.3 s steps on the production mesh
 
 @lru_cache(maxsize=None)
 def _interval_integrator(carry_controls: bool, method: str = "cvodes"):
-    """One interval in s in [0, 1]: p = [tau at start, interval length in tau, control input, P]."""
+    """One interval in s in [0, 1]: p = [tau at start, interval length in tau, control input, P].
+
+    CVODES integrates the ODE's symbolic form (its Newton steps need the ODE's Jacobian); RK4 needs none, so
+    it calls the compiled evaluator of the same ODE (ode.evaluator: the ODE's 12,000 instructions as C, not
+    CasADi's virtual machine), which makes the re-flight several times faster for the same numbers."""
     if method not in INTEGRATORS:
         raise ValueError(f"integrator {method!r} is not one of {', '.join(INTEGRATORS)}")
     ode = takeoff_ode()
-    f = ode.rates if carry_controls else ode.values
+    form = "rates" if carry_controls else "values"
     n_state = AUGMENTED if carry_controls else N_STATES
     n_p = TakeoffOde.N_PROBLEM_PARAMETERS
-    y = ca.SX.sym("y", n_state)
-    p = ca.SX.sym("p", 2 + N_CONTROLS + n_p)
-    s = ca.SX.sym("s")
+    symbol = ca.SX.sym if method == "cvodes" else ca.MX.sym
+    f = getattr(ode, form) if method == "cvodes" else ode.evaluator(form)
+    y = symbol("y", n_state)
+    p = symbol("p", 2 + N_CONTROLS + n_p)
+    s = symbol("s")
     tau_start, length, control, P = p[0], p[1], p[2:2 + N_CONTROLS], p[2 + N_CONTROLS:]
     dy = f(y, control, tau_start + s * length, P)[0] * length
     options = ({"abstol": 1e-10, "reltol": 1e-10, "max_num_steps": 20000} if method == "cvodes"
