@@ -4,7 +4,7 @@ does not fit and the other does.  And the lockstep advisor (advisory/lockstep.py
 node run: what it says depends on what is computed, never on when."""
 
 import math
-from dataclasses import replace
+from dataclasses import FrozenInstanceError, replace
 
 import pytest
 
@@ -141,6 +141,8 @@ def test_a_lockstep_run_gives_the_same_answers_whatever_the_solve_times(plan):
     assert first["runway_used_ft"] == second["runway_used_ft"] and math.isfinite(first["runway_used_ft"])
     assert first == second
     assert first["flown_source"] == REPLANNED
+    # each what-if answer is used no sooner than its cadence's latency after the state it was asked for
+    assert first["whatif_ages_s"] and min(first["whatif_ages_s"]) >= Cadence().cto_latency_s - 1e-9
 
 
 class SlowPlanners(InProcessPlanners):
@@ -155,9 +157,26 @@ def test_a_lockstep_advisor_whose_planner_hangs_flies_the_fallback(plan):
     request = warm_up_request(TakeoffProcedure(), Parameters(), CONTINUE, 100)
     flight = request.flight
     advisor.on_state(flight, False)
-    later = replace(flight, time_s=flight.time_s + 0.02)
+    later = replace(flight, time_s=flight.time_s + 0.02, power_required_hp=flight.power_required_hp - 500.0)
     step = advisor.on_state(later, True)
     assert step.active is None  # the re-plan is not due yet
+    # the re-plan starts from the power of the last state before the failure, not the failed state's own
+    assert advisor.response.request.power_before_failure_hp == flight.power_required_hp
     due = replace(later, time_s=later.time_s + 0.1)
     step = advisor.on_state(due, True)
     assert step.active.source == FALLBACK and "hung" in step.active.detail
+
+
+def test_the_cadence_gives_each_problem_its_latency_and_refuses_one_out_of_range():
+    cadence = Cadence(cto_latency_s=0.04, rto_latency_s=0.1, replan_latency_s=0.2)
+    assert cadence.latency_s(CTO) == 0.04 and cadence.latency_s(RTO) == 0.1
+    for name in ("cto_latency_s", "rto_latency_s", "replan_latency_s"):
+        for bad in (-0.01, 10.5, math.nan):
+            with pytest.raises(ValueError, match=f"{name} = .* outside its valid range 0 to 10 s"):
+                Cadence(**{name: bad})
+        assert getattr(Cadence(**{name: 10.0}), name) == 10.0 and getattr(Cadence(**{name: 0.0}), name) == 0.0
+    # the settings a response and a lockstep advisor were made with do not change under them
+    with pytest.raises(FrozenInstanceError):
+        cadence.cto_latency_s = 1.0
+    with pytest.raises(FrozenInstanceError):
+        ResponseSettings().timeout_s = 1.0
