@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from doc_tables import envelope_table  # the table docs/results.md shows
+from provenance import commit_of_the_tree
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -67,6 +68,7 @@ def solve_one(case: dict) -> dict:
 
 
 UNSETTLED = ("unverified", "failed")
+CASE_KEYS = ("weight_lb", "governor", "liftoff_speed_kn", "failure_height_ft", "wind_kn")  # what names a case
 
 
 def summarise(rows: list, wall_s: float) -> dict:
@@ -102,8 +104,7 @@ def main(argv=None) -> dict:
     earlier = None
     if args.resolve_unsettled:
         earlier = json.loads(args.resolve_unsettled.read_text())
-        cases = [{key: row[key] for key in ("weight_lb", "governor", "liftoff_speed_kn", "failure_height_ft",
-                                            "wind_kn")}
+        cases = [{key: row[key] for key in CASE_KEYS}
                  for row in earlier["rows"] if row["cto"]["status"] in UNSETTLED or row["rto"]["status"] in UNSETTLED]
     else:
         cases = [dict(weight_lb=w, governor=g, liftoff_speed_kn=v, failure_height_ft=h, wind_kn=wind)
@@ -114,14 +115,13 @@ def main(argv=None) -> dict:
         rows = list(pool.map(solve_one, cases))
     wall = time.perf_counter() - started
     if earlier is not None:
-        again = {tuple(case.values()): row for case, row in zip(cases, rows)}
-        key = ("weight_lb", "governor", "liftoff_speed_kn", "failure_height_ft", "wind_kn")
-        rows = [again.get(tuple(row[k] for k in key), row) for row in earlier["rows"]]
+        again = {tuple(case[k] for k in CASE_KEYS): row for case, row in zip(cases, rows)}
+        rows = [again.get(tuple(row[k] for k in CASE_KEYS), row) for row in earlier["rows"]]
         print(f"{len(cases)} unsettled cases of {args.resolve_unsettled} solved again in {wall / 60:.1f} min")
         wall = earlier["summary"]["wall_time_s"] + wall
     summary = summarise(rows, wall)
     if earlier is not None:
-        summary["solved_again"] = {"cases": cases, "at_commit": _commit(),
+        summary["solved_again"] = {"cases": cases, "at_commit": commit_of_the_tree(),
                                    "before": {p: earlier["summary"]["problems"][p]["counts"] for p in ("cto", "rto")}}
     print(f"{len(rows)} cases in {wall / 60:.1f} min, {args.jobs} processes")
     print("\n".join(envelope_table(summary)))
@@ -133,12 +133,6 @@ def main(argv=None) -> dict:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"summary": summary, "rows": rows}, indent=1, default=str))
     return summary
-
-
-def _commit() -> str:
-    import subprocess
-    done = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=ROOT)
-    return done.stdout.strip() or "unknown"
 
 
 if __name__ == "__main__":

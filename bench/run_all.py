@@ -8,7 +8,6 @@ Run: .venv/bin/python bench/run_all.py [--only NAME ...]
 import argparse
 import json
 import platform
-import subprocess
 import time
 from pathlib import Path
 
@@ -26,6 +25,7 @@ import real_time_load
 import replan_under_load
 import charts_speed
 import envelope_verification
+from provenance import commit_of_the_tree
 
 BENCHMARKS = {  # in the order they run
     "solver_speed": solver_speed.main, "study_speed": study_speed.main, "tdp_speed": tdp_speed.main,
@@ -39,23 +39,13 @@ BENCHMARKS = {  # in the order they run
 RESULTS = Path(__file__).with_name("results.json")
 
 
-def _commit() -> str:
-    """HEAD, with "+changes" when the code in the working tree (the package, the benchmarks) differs from it: the
-    figures are of the tree, not of HEAD."""
-    here = Path(__file__).parent
-    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, cwd=here)
-    dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--", ":(top)tiltrotor_advisor",
-                            ":(top)bench/*.py"], capture_output=True, text=True, cwd=here).stdout.strip()
-    return (head.stdout.strip() or "unknown") + ("+changes" if dirty else "")
-
-
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", nargs="+", choices=BENCHMARKS, metavar="NAME",
                         help=f"these benchmarks only (of {', '.join(BENCHMARKS)})")
     args = parser.parse_args(argv)
     names = args.only or list(BENCHMARKS)
-    commit = _commit()  # before anything is written
+    commit = commit_of_the_tree()  # before anything is written
     results = json.loads(RESULTS.read_text()) if args.only and RESULTS.exists() else {}
     measured = results.setdefault("measured", {})
     for name in BENCHMARKS:  # figures of a whole run before each benchmark carried its own date
