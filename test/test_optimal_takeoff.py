@@ -7,6 +7,7 @@ import spec
 from tiltrotor_advisor.optimal.optimizer import optimizer
 from tiltrotor_advisor.model.parameters import Parameters
 from tiltrotor_advisor.optimal.case import solve_case
+from tiltrotor_advisor.takeoff.pilot_delay import initial_condition
 from tiltrotor_advisor.takeoff.procedure import TakeoffProcedure
 
 P = Parameters()
@@ -187,3 +188,22 @@ def test_the_first_guess_samples_the_profile_where_each_variable_lives(name):
         assert np.allclose(states, np.tile(ends[1:], (7, 1)))
         assert np.allclose(controls, np.tile(ends[:-1], (3, 1)))
     assert final_time.tolist() == [3.0]
+
+
+def test_ipopt_expecting_infeasibility_proves_the_envelope_edge_and_keeps_the_optima_inside_it():
+    """The envelope sweep's CTO at 15,000 lb (governor on, 40 kn, failure at lift-off, 10 kn tailwind) ran
+    IPOPT out of its 3,000 iterations on every mesh; told to expect an infeasible problem (case.py's last try)
+    IPOPT proves it infeasible.  25 lb lighter the CTO exists (3,774 ft, the runway rising without bound towards
+    the edge), and the same options find the same optimum as the default ones."""
+    opt = optimizer("cto", "radau", 20)
+    procedure = TakeoffProcedure(liftoff_speed_kn=40.0, failure_height_ft=0.0)
+
+    def solve(weight_lb, **options):
+        params = P.with_values(weight_lb=weight_lb, wind_kn=-10.0)
+        return opt.solve(initial_condition(procedure, params), params, "on", check=False, **options)[0]
+
+    assert solve(15000.0, expect_infeasible=True).status == "infeasible"
+    inside, inside_expecting = solve(14975.0), solve(14975.0, expect_infeasible=True)
+    assert inside.status == inside_expecting.status == "optimal"
+    assert inside_expecting.runway_ft == pytest.approx(inside.runway_ft, abs=0.01)
+    assert inside.runway_ft > 3000.0

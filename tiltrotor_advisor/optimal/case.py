@@ -199,7 +199,9 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
     Uncapped, cold and on the default mesh, an optimum that does not re-fly, or a solve that does not converge,
     is solved again on REFINED_MESHES from itself (``_refined``); the first verified optimum there is the answer,
     or, for one that did not converge, the first proof of infeasibility (``inputs["mesh_nodes"]`` says which
-    mesh; the warm start stays the default mesh's, for neighbours on it).
+    mesh; the warm start stays the default mesh's, for neighbours on it).  A cold, uncapped solve that converged
+    on no mesh is tried last with IPOPT expecting an infeasible problem (optimizer.EXPECT_INFEASIBLE_OPTIONS):
+    a verified optimum or a proof of infeasibility from it is the answer, else the case is ``failed``.
     """
     initial = initial or initial_condition(procedure, params)
     opt = optimizer(problem, transcription, nodes - 1)
@@ -221,6 +223,15 @@ def solve_case(problem: str, procedure: TakeoffProcedure, params: Parameters, go
         if refined is not None:  # the warm start stays the requested mesh's, for the neighbours on it
             start, solution, _, mesh_nodes = refined
             attempts = attempts + [refined[:3]]
+    if solution.status == "failed" and check and warm is None and max_iterations is None:
+        # the last try of a solve that converged on no mesh: IPOPT told to expect an infeasible problem
+        # (optimizer.EXPECT_INFEASIBLE_OPTIONS), from the profile guess on the requested mesh; it stands if it
+        # ends in a verified optimum or a proof of infeasibility, else the failure stands
+        last, last_warm = opt.solve(initial, params, governor, rate_limit_scale, integrator=integrator,
+                                    expect_infeasible=True)
+        attempts = attempts + [("profile guess, IPOPT expecting infeasibility", last, last_warm)]
+        if last.status in ("optimal", "infeasible"):
+            (start, solution, warm_next), mesh_nodes = attempts[-1], nodes
     optimal = solution.status == "optimal"
     return CaseResult(
         problem=problem, status=solution.status, solver_status=solution.solver_status,

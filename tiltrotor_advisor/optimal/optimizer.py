@@ -42,6 +42,13 @@ WARM_START_BOUND_PUSH = 1e-2
 # IPOPT's tolerance (scaled NLP error) for a warm re-solve; a cold solve uses 1e-9.  From a neighbour the last
 # decade costs one or two more iterations and moves the runway by less than 2e-5 ft (docs/benchmarks.md).
 WARM_START_TOLERANCE = 1e-7
+# IPOPT told to expect an infeasible problem: it enters its restoration phase as soon as the constraint violation
+# stops falling, and so ends a solve at the edge of the envelope with a proof of (local) infeasibility or an
+# optimum, where the default options ran out of 3,000 iterations: the two heavy CTOs of the envelope sweep that
+# no mesh converged, proven infeasible in 56 and 152 iterations, while the same options solve their feasible
+# neighbours up to 25 lb away to the same optima (docs/results.md, envelope verification).  Used only as the
+# last try of a solve that did not converge (case.py), never on a solve that did.
+EXPECT_INFEASIBLE_OPTIONS = {"ipopt.expect_infeasible_problem": "yes"}
 # MUMPS on these KKT systems (about 1,000 rows and 8,300 nonzeros at 20 Radau intervals; 1,270 and 13,000
 # when this was measured, before the controls became values at the interval ends): the QAMD ordering and no
 # MUMPS scaling (the variables are scaled already, MODEL.md section 5) factorise in about 60 % of the default's
@@ -120,14 +127,22 @@ class TakeoffOptimizer:
                                           options)
         return self._warm_solver
 
-    def limited_solver(self, max_iterations: int, warm: bool):
-        """The (warm) solver with an iteration cap: for an on-line re-plan that must answer in time."""
-        key = (int(max_iterations), bool(warm))
+    def limited_solver(self, max_iterations: int | None, warm: bool, expect_infeasible: bool = False):
+        """The (warm) solver with an iteration cap (for an on-line re-plan that must answer in time) and/or
+        IPOPT told to expect an infeasible problem (EXPECT_INFEASIBLE_OPTIONS: the last try of a case that did
+        not converge, case.py)."""
+        key = (None if max_iterations is None else int(max_iterations), bool(warm), bool(expect_infeasible))
         if key not in self._limited_solvers:
             base = self.warm_solver if warm else self.solver  # makes sure the warm options exist
-            options = {**(self._warm_options if warm else self._options), "ipopt.max_iter": int(max_iterations)}
-            self._limited_solvers[key] = ca.nlpsol(f"{base.name()}_max{max_iterations}", "ipopt", self._nlp,
-                                                   options)
+            options = {**(self._warm_options if warm else self._options)}
+            name = base.name()
+            if max_iterations is not None:
+                options["ipopt.max_iter"] = int(max_iterations)
+                name += f"_max{max_iterations}"
+            if expect_infeasible:
+                options.update(EXPECT_INFEASIBLE_OPTIONS)
+                name += "_expect_infeasible"
+            self._limited_solvers[key] = ca.nlpsol(name, "ipopt", self._nlp, options)
         return self._limited_solvers[key]
 
     # --- bounds -------------------------------------------------------------
@@ -254,11 +269,13 @@ class TakeoffOptimizer:
     def solve(self, initial: InitialCondition, params: Parameters, governor: str = "off",
               rate_limit_scale: float = 1.0, warm: dict | None = None, check: bool = True,
               guess: np.ndarray | None = None, max_iterations: int | None = None,
-              flare: str = "gentle", integrator: str = "cvodes") -> tuple[Solution, dict]:
+              flare: str = "gentle", integrator: str = "cvodes",
+              expect_infeasible: bool = False) -> tuple[Solution, dict]:
         """Solve from ``initial``; ``warm`` is the second value of an earlier solve (primal and dual),
         ``guess`` a primal starting point (e.g. ``guess_from`` another mesh) instead of the profile guess,
         ``flare`` which of the RTO's profile guesses (RTO_FLARES) starts it otherwise.
-        ``max_iterations`` caps IPOPT's iterations (a capped solve that stops early reports ``failed``).
+        ``max_iterations`` caps IPOPT's iterations (a capped solve that stops early reports ``failed``);
+        ``expect_infeasible`` turns on IPOPT's early restoration phase (EXPECT_INFEASIBLE_OPTIONS).
 
         With ``check`` the answer is verified (verification.py: re-flown with ``integrator``, resimulation.py);
         an optimum that fails it is ``unverified``.
@@ -272,8 +289,8 @@ class TakeoffOptimizer:
         if warm is not None:
             arguments.update(x0=warm["x"], lam_x0=warm["lam_x"], lam_g0=warm["lam_g"])
         solver = self.solver if warm is None else self.warm_solver
-        if max_iterations is not None:
-            solver = self.limited_solver(max_iterations, warm is not None)
+        if max_iterations is not None or expect_infeasible:
+            solver = self.limited_solver(max_iterations, warm is not None, expect_infeasible)
         started = time.perf_counter()
         out = solver(**arguments)
         solve_time = time.perf_counter() - started
