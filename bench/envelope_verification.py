@@ -99,7 +99,7 @@ def main(argv=None) -> dict:
     parser.add_argument("--resolve-unsettled", type=Path, metavar="JSON",
                         help="instead of a sweep: solve again, with the code of today, the cases of this earlier "
                              "sweep whose CTO or RTO was unverified or failed, keep every other row as it is, "
-                             "and write the whole sweep (its summary says which rows were solved again)")
+                             "and write the whole sweep (its summary's solved_again lists every such pass)")
     args = parser.parse_args(argv)
     earlier = None
     if args.resolve_unsettled:
@@ -121,8 +121,11 @@ def main(argv=None) -> dict:
         wall = earlier["summary"]["wall_time_s"] + wall
     summary = summarise(rows, wall)
     if earlier is not None:
-        summary["solved_again"] = {"cases": cases, "at_commit": commit_of_the_tree(),
-                                   "before": {p: earlier["summary"]["problems"][p]["counts"] for p in ("cto", "rto")}}
+        history = earlier["summary"].get("solved_again", [])  # every earlier pass too, oldest first
+        history = [history] if isinstance(history, dict) else history
+        summary["solved_again"] = history + [{
+            "cases": cases, "at_commit": commit_of_the_tree(),
+            "before": {p: earlier["summary"]["problems"][p]["counts"] for p in ("cto", "rto")}}]
     print(f"{len(rows)} cases in {wall / 60:.1f} min, {args.jobs} processes")
     print("\n".join(envelope_table(summary)))
     refined = {problem: summary["problems"][problem]["verified_on_the_refined_mesh"] for problem in ("cto", "rto")}
