@@ -25,6 +25,7 @@ import real_time_load
 import replan_under_load
 import charts_speed
 import envelope_verification
+import envelope_edge
 from provenance import commit_of_the_tree
 
 BENCHMARKS = {  # in the order they run
@@ -34,7 +35,7 @@ BENCHMARKS = {  # in the order they run
     "liftoff_envelope": liftoff_envelope.main, "campaign_through_nodes": campaign_through_nodes.main,
     "campaign_seeds": campaign_seeds.main, "real_time_load": real_time_load.main,
     "replan_under_load": replan_under_load.main, "charts_speed": charts_speed.main,
-    "envelope_verification": lambda: envelope_verification.main([]),
+    "envelope_verification": lambda: envelope_verification.main([]), "envelope_edge": envelope_edge.main,
 }
 RESULTS = Path(__file__).with_name("results.json")
 
