@@ -25,7 +25,8 @@ SPIKE_NS = 25_000_000  # one slow advisory
 REPLAN_NS = 150_000_000  # active reference published 150 ms after the failure state
 
 # CTO scenario: lift-off at 4 s, failure at 6 s (10 ft), pilot delay to 7 s (15 ft), then 16 ft/s up: 35 ft at
-# 8.25 s, 495 ft from brake release.  The active reference lies 2 ft below, 5 ft ahead, 1 kn faster than flown;
+# 8.25 s, 495 ft from brake release, between two states; the simulator's CLIMB_OUT from the first state above it
+# (8.26 s, 495.6 ft: the runway used).  The active reference lies 2 ft below, 5 ft ahead, 1 kn faster than flown;
 # flown pitch is 1 deg above it for its first 1.5 s, 3 deg above after.
 CTO = dict(failure_k=300, start_s=7.0, states=526, tdp_k=250, detect_k=301, kind=0,
            pitch_violation=(150, 41.5), rotor_dip=((325, 47.0), (400, 45.0), (401, 46.0), (402, 45.5)))
@@ -56,7 +57,8 @@ def cto_state(k):
     elif t < 7.0:
         h, phase = 5.0 * (t - 4.0), 1 if k < CTO["failure_k"] else 2
     else:
-        h, phase = 15.0 + 16.0 * (t - 7.0), 3 if t < 10.0 else 6
+        h = 15.0 + 16.0 * (t - 7.0)
+        phase = 3 if h < 35.0 else 6
     tau = t - CTO["start_s"]
     pitch = 0.0 if t < 7.0 else 5.0 + tau + (1.0 if tau < 1.5 - 1e-9 else 3.0)
     return dict(time_s=t, height_ft=h, distance_ft=60.0 * t, airspeed_kn=35.0, pitch_deg=pitch, phase=phase,
@@ -237,7 +239,7 @@ def test_the_advice_that_stood_at_the_failure_is_recovered(cto):
     assert (stood["cto_source"], stood["rto_source"]) == ("WHATIF", "ANALYTIC")
     assert stood["performance"] == "BELOW_PLAN" and stood["estimated_weight_lb"] == 15010.0
     assert stood["whatif_uses_estimate"] is True
-    assert stood["runway_used_ft"] == pytest.approx(495.0)
+    assert stood["runway_used_ft"] == pytest.approx(495.6)
 
 
 def test_runway_planned_against_used(cto):
@@ -246,10 +248,10 @@ def test_runway_planned_against_used(cto):
     assert runway["planned_ft"] == 1280.0
     assert runway["precomputed_ft"] == 1300.0  # the last CTO plan before the failure, not the later one
     assert runway["advisory_required_ft"] == 700.0
-    assert runway["used_ft"] == pytest.approx(495.0)  # 35 ft at 8.25 s, between two states
-    assert runway["used_at_time_s"] == pytest.approx(8.25)
-    assert runway["used_minus_planned_ft"] == pytest.approx(495.0 - 1280.0)
-    assert runway["margin_ft"] == pytest.approx(900.0 - 495.0)
+    assert runway["used_ft"] == pytest.approx(495.6)  # the first CLIMB_OUT state, not the crossing of 35 ft
+    assert runway["used_at_time_s"] == pytest.approx(8.26)
+    assert runway["used_minus_planned_ft"] == pytest.approx(495.6 - 1280.0)
+    assert runway["margin_ft"] == pytest.approx(900.0 - 495.6)
 
 
 def test_tracking_error_against_the_known_offsets(cto):
@@ -323,7 +325,7 @@ def test_a_run_without_failure_or_advisories_reports_what_is_missing(bags, tmp_p
 
 def test_the_mcap_file_alone_and_a_folder_without_metadata_are_read(bags, tmp_path):
     mcap = next(bags["cto"].glob("*.mcap"))
-    assert analyze(read_bag(mcap))["runway"]["used_ft"] == pytest.approx(495.0)
+    assert analyze(read_bag(mcap))["runway"]["used_ft"] == pytest.approx(495.6)
     bare = tmp_path / "no_metadata"
     bare.mkdir()
     (bare / "no_metadata_0.mcap").write_bytes(mcap.read_bytes())
@@ -342,7 +344,7 @@ def test_cli_writes_json_and_figure(bags, tmp_path):
     printed = json.loads(run.stdout)
     assert {"bag", "topics", "recording", "decision", "runway", "tracking", "constraints", "advisory_latency",
             "advisory_status", "plan_status", "notes"} <= set(printed)
-    assert printed["runway"]["used_ft"] == pytest.approx(495.0)
+    assert printed["runway"]["used_ft"] == pytest.approx(495.6)
     assert json.loads((tmp_path / "out" / "analysis.json").read_text()) == printed
     assert (tmp_path / "out" / "analysis.png").stat().st_size > 20_000
     text = tiltrotor("analyze", str(bags["cto"]))

@@ -31,6 +31,9 @@ def test_trim_json_has_every_field():
     (["params", "--set", "bogus=1"], 2, "unknown parameter 'bogus'"),
     (["solve", "rto", "--set", "braking_g=0"], 2, "braking_g = 0 g is outside its valid range 0.05 to 1"),
     (["solve", "rto", "--set", "braking_g=-0.2"], 2, "braking_g = -0.2 g is outside its valid range 0.05 to 1"),
+    (["demo", "--lockstep-latencies", "0.5", "0.5", "0.1"], 2, "--lockstep-latencies: only with --lockstep"),
+    (["demo", "--lockstep", "--lockstep-latencies", "0.5", "-1", "0.1"], 2,
+     "rto_latency_s = -1.0 s is outside its valid range 0 to 10 s"),
 ])
 def test_bad_input_exits_non_zero_with_a_clear_message(args, code, fragment):
     run = tiltrotor(*args)

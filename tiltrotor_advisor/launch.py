@@ -90,14 +90,15 @@ def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0,
              real_time_factor: float = 1.0, domain_id: int | None = None, timeout_s: float = 1200.0,
              model_parameters: list[str] = (), failure_distance_ft: float | None = None,
              failure_time_s: float | None = None, simulator_overrides: dict | None = None,
-             auth_key_file: str | None = None, lockstep: bool = False, progress=print) -> dict:
+             auth_key_file: str | None = None, lockstep: bool = False, cadence=None, progress=print) -> dict:
     """Run the scenario; returns {bag, exit_codes, logs, domain_id}.  Raises RuntimeError if a node fails.
 
     ``simulator_overrides``: parameters of the simulator node alone (the actual aircraft: weight_lb,
     acceleration_g, model_parameters, ...), the advisor keeping what it was configured with.  ``auth_key_file``:
     every node signs and verifies with that key (docs/security.md).  ``lockstep``: the simulator and the advisor
     on simulated time (/clock), each state advised before the next is flown: the same answers whatever the
-    load (nodes/simulator.py, advisory/lockstep.py)."""
+    load (nodes/simulator.py, advisory/lockstep.py); ``cadence`` (advisory.lockstep.Cadence): when it uses the
+    answers, else the advisor's default."""
     bag_name = bag_name or "demo_" + datetime.now(timezone.utc).strftime("%Y%m%d_%H%M%S")
     bag_folder, log_folder = Path(bag_folder), Path(log_folder)
     log_folder.mkdir(parents=True, exist_ok=True)
@@ -122,6 +123,10 @@ def run_demo(failure_height_ft: float | None = 10.0, weight_lb: float = 14000.0,
     if lockstep:
         parameters["simulator"].update(lockstep=True)
         parameters["advisor"].update(lockstep=True, use_sim_time=True)
+        if cadence is not None:
+            parameters["advisor"].update(lockstep_cto_latency_s=cadence.cto_latency_s,
+                                         lockstep_rto_latency_s=cadence.rto_latency_s,
+                                         lockstep_replan_latency_s=cadence.replan_latency_s)
     if auth_key_file:
         for node in NODES:
             parameters[node]["auth_key_file"] = str(auth_key_file)

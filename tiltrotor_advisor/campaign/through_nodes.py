@@ -12,25 +12,29 @@ import subprocess
 import sys
 from pathlib import Path
 
+from ..advisory.lockstep import Cadence
 from ..launch import ros_environment
 from .campaign import CampaignRun
 from .closed_loop import fly
 
 
-def demo_command(run: CampaignRun, folder: Path) -> list[str]:
+def demo_command(run: CampaignRun, folder: Path, cadence: Cadence = Cadence()) -> list[str]:
     params, _, _ = run.actual()
     command = [sys.executable, "-m", "tiltrotor_advisor.cli", "demo", "--lockstep", "--real-time-factor", "100",
                "--json", "--weight", repr(run.configured_weight_lb), "--runway-available",
                repr(run.runway_available_ft), "--bag-folder", str(folder / "bags"), "--out", str(folder / "out"),
                "--actual", f"weight_lb={run.weight_lb!r}", "--actual", f"acceleration_g={run.acceleration_g!r}",
-               "--actual", f"air_density={params.air_density!r}"]
+               "--actual", f"air_density={params.air_density!r}",
+               "--lockstep-latencies", repr(cadence.cto_latency_s), repr(cadence.rto_latency_s),
+               repr(cadence.replan_latency_s)]
     return command + (["--failure-time", repr(run.failure_time_s)] if run.failure_time_s is not None
                       else ["--failure-height", "none"])
 
 
-def through_nodes(run: CampaignRun, folder: Path, timeout_s: float = 600.0) -> dict:
-    """The run through the nodes: what the advisory said at the failure, what was flown, what it used."""
-    done = subprocess.run(demo_command(run, folder), capture_output=True, text=True, timeout=timeout_s,
+def through_nodes(run: CampaignRun, folder: Path, timeout_s: float = 600.0, cadence: Cadence = Cadence()) -> dict:
+    """The run through the nodes: what the advisory said at the failure, what was flown, what it used, with the
+    advisor using its answers at ``cadence``'s simulated latencies."""
+    done = subprocess.run(demo_command(run, folder, cadence), capture_output=True, text=True, timeout=timeout_s,
                           env=ros_environment())
     if done.returncode != 0:
         raise RuntimeError(f"tiltrotor demo for {run.key} failed:\n{done.stderr[-3000:]}")
@@ -48,15 +52,15 @@ def through_nodes(run: CampaignRun, folder: Path, timeout_s: float = 600.0) -> d
             "runway_used_ft": runway["used_ft"]}
 
 
-def in_process(run: CampaignRun, plan) -> dict:
+def in_process(run: CampaignRun, plan, cadence: Cadence = Cadence()) -> dict:
     """The same run in-process, in the same terms."""
     params, procedure, trigger = run.actual()
-    outcome = fly(plan, run.runway_available_ft, params, procedure, trigger, oracle=False)
+    outcome = fly(plan, run.runway_available_ft, params, procedure, trigger, cadence=cadence, oracle=False)
     if outcome.advised_action is None:
         return {"advised_action": None, "runway_used_ft": None}
     return {"advised_action": outcome.advised_action, "advisory_runway_ft": dict(outcome.advisory_runway_ft),
             "flown_action": outcome.flown_action, "flown_source": outcome.flown_source,
-            "runway_used_ft": outcome.runway_used_ft}
+            "runway_used_ft": outcome.runway_used_ft, "failure_on_ground": outcome.failure["on_ground"]}
 
 
 def disagreements(nodes: dict, alone: dict, tolerance_ft: float = 0.05) -> list[str]:

@@ -33,6 +33,10 @@ def add_arguments(parser) -> None:
                         help="simulated time: the simulator publishes /clock and waits for the advisory of each "
                              "state, the advisor uses each answer at a fixed simulated latency; the same flight "
                              "however busy the machine (the tests' mode; default: real time)")
+    parser.add_argument("--lockstep-latencies", type=float, nargs=3, metavar=("CTO_S", "RTO_S", "REPLAN_S"),
+                        help="with --lockstep: the simulated seconds after its state at which a CTO and an RTO "
+                             "what-if answer and a re-plan are used (default 0.04 0.1 0.1: their solve times "
+                             "idle, advisory/lockstep.py); larger ones ask fewer what-ifs")
     parser.add_argument("--bag-folder", default="bags", metavar="DIR", help="bags/<name>/ is written here")
     add_model_options(parser, wind=True)
     parser.add_argument("--auth-key-file", metavar="FILE",
@@ -64,6 +68,7 @@ def main(args) -> int:
     if sum(x is not None for x in (args.failure_distance, args.failure_time)) > 1:
         raise BadInput("--failure-distance and --failure-time: give at most one")
     actual = actual_overrides(args.actual, params)
+    cadence = lockstep_cadence(args.lockstep_latencies, args.lockstep)
     if not (math.isfinite(args.real_time_factor) and 0.01 <= args.real_time_factor <= 100.0):
         raise BadInput(f"--real-time-factor {args.real_time_factor:g} is outside its valid range 0.01 to 100")
     key = auth_key(args.auth_key_file)
@@ -73,7 +78,7 @@ def main(args) -> int:
         run = run_demo(args.failure_height, weight, args.runway_available, bags, log_folder=out / "logs",
                        model_parameters=assignments, failure_distance_ft=args.failure_distance,
                        failure_time_s=args.failure_time, simulator_overrides=actual,
-                       real_time_factor=args.real_time_factor, lockstep=args.lockstep,
+                       real_time_factor=args.real_time_factor, lockstep=args.lockstep, cadence=cadence,
                        auth_key_file=str(Path(args.auth_key_file).resolve()) if key else None,
                        progress=lambda line: print(line, file=sys.stderr, flush=True))
     except RuntimeError as error:
@@ -89,6 +94,19 @@ def main(args) -> int:
     emit(result, out, "demo", lambda r, path: analysis_figure(recording, r, path),
           lambda r: summary_text(r) + f"\nbag: {run['bag']}", args.json)
     return 0
+
+
+def lockstep_cadence(latencies: list[float] | None, lockstep: bool):
+    """The lockstep Cadence of ``--lockstep-latencies`` (None: the advisor's default), checked."""
+    from ..advisory.lockstep import Cadence
+    if latencies is None:
+        return None
+    if not lockstep:
+        raise BadInput("--lockstep-latencies: only with --lockstep (in real time the answers come when they come)")
+    try:
+        return Cadence(*latencies)
+    except ValueError as error:
+        raise BadInput(f"--lockstep-latencies: {error}") from None
 
 
 def actual_overrides(assignments: list[str], params: Parameters) -> dict:

@@ -228,11 +228,21 @@ def _runway(recording: RecordedRun, problem: str | None, failed_at: int | None, 
         runway["advisory_required_ft"] = float(advisories[f"{problem.lower()}_runway_required_ft"][stood])
 
     if problem == CTO.upper():
+        # the simulator's own end of the takeoff (TakeoffSimulation.runway_used_ft, the rule of the campaign and
+        # the tests): the first state of CLIMB_OUT, where the screen height and the climb-out rate both hold on
+        # the CTO; a crossing of the screen height in the pilot delay, before the aircraft settles into its
+        # climb, is not the end of the takeoff
+        climbed_out = _first(states["phase"][failed_at:] == codes.value(codes.phases, "CLIMB_OUT"))
         crossing = _crossing(states, "height_ft", SCREEN_HEIGHT_FT, failed_at)
-        if crossing is None:
+        if climbed_out is not None:
+            runway["used_ft"] = float(states["distance_ft"][failed_at + climbed_out])
+            runway["used_at_time_s"] = float(states["time_s"][failed_at + climbed_out])
+        elif crossing is None:
             notes.append(f"the CTO never reached {SCREEN_HEIGHT_FT:g} ft in the recording")
         else:
             runway["used_ft"], runway["used_at_time_s"] = crossing["distance_ft"], crossing["time_s"]
+            notes.append(f"the CTO never reached its climb-out in the recording: the runway used is where it first "
+                         f"reached {SCREEN_HEIGHT_FT:g} ft")
     else:
         stopped = states["phase"] == codes.value(codes.phases, "STOPPED")
         if not stopped.any():
