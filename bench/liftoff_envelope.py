@@ -91,27 +91,30 @@ def summarise(records: list, wall: float, step_s: float, jobs: int) -> dict:
                    and math.isfinite(r["advised_runway_ft"]) and abs(r["advised_runway_ft"] - r["runway_used_ft"])
                    > max(ERROR_TARGET[0] * r["runway_used_ft"], ERROR_TARGET[1])]
         figures["by_aircraft"][label] = {
-            "failures": len(mine), "no_runway_used": sum(1 for r in mine if r["runway_used_ft"] is None), "unsafe_while_other_safe": len(unsafe), "unsafe_times_s": unsafe,
+            "failures": len(mine), "no_runway_used": sum(1 for r in mine if r["runway_used_ft"] is None),
+            "no_runway_used_times_s": [r["failure_time_s"] for r in mine if r["runway_used_ft"] is None],
+            "unsafe_while_other_safe": len(unsafe), "unsafe_times_s": unsafe,
             "action_changed_by_replan": len(mine) - len(kept),
             "max_error_ft": max(errors) if errors else None, "outside_target": len(outside),
             "outside_times_s": outside, "not_possible_advised": sum(1 for r in kept if r["advised_runway_ft"] is None
                                                                     or not math.isfinite(r["advised_runway_ft"]))}
     total_unsafe = sum(f["unsafe_while_other_safe"] for f in figures["by_aircraft"].values())
     total_outside = sum(f["outside_target"] for f in figures["by_aircraft"].values())
-    figures["unsafe_met"], figures["error_met"] = total_unsafe == 0, total_outside == 0
+    # a run with no runway used cannot be compared, so it cannot count as within the target
+    total_unmeasured = sum(f["no_runway_used"] for f in figures["by_aircraft"].values())
+    figures["unsafe_met"], figures["error_met"] = total_unsafe == 0, total_outside == 0 and total_unmeasured == 0
     print(f"lift-off envelope: {len(records)} runs in {wall:.0f} s ({jobs} jobs), failures every {step_s:g} s from "
           "2 s before to 2 s after lift-off")
     print("| aircraft | failures | unsafe while the other fits | re-plan changed the action | max |advised - flown| "
-          "ft | outside max(5 %, 25 ft) |")
-    print("|---|---|---|---|---|---|")
+          "ft | outside max(5 %, 25 ft) | no runway used (the flown CTO never climbed out) |")
+    print("|---|---|---|---|---|---|---|")
     for label, f in figures["by_aircraft"].items():
+        largest = "-" if f["max_error_ft"] is None else f"{f['max_error_ft']:.1f}"
         print(f"| {label} | {f['failures']} | {f['unsafe_while_other_safe']} | {f['action_changed_by_replan']} | "
-              f"{f['max_error_ft']:.1f} | {f['outside_target']} |" if f["max_error_ft"] is not None else
-              f"| {label} | {f['failures']} | {f['unsafe_while_other_safe']} | {f['action_changed_by_replan']} | - | "
-              f"{f['outside_target']} |")
+              f"{largest} | {f['outside_target']} | {f['no_runway_used']} |")
     print(f"targets: unsafe-while-other-fits 0 ({'met' if figures['unsafe_met'] else 'NOT met'}: {total_unsafe}); "
           f"advised within max(5 %, 25 ft) of flown ({'met' if figures['error_met'] else 'NOT met'}: "
-          f"{total_outside} outside)")
+          f"{total_outside} outside, {total_unmeasured} with no runway used to compare)")
     (out / "summary.json").write_text(json.dumps(figures, indent=1))
     return figures
 
