@@ -94,7 +94,7 @@ def summarise(records: list, wall: float, step_s: float, jobs: int) -> dict:
             "failures": len(mine), "no_runway_used": sum(1 for r in mine if r["runway_used_ft"] is None),
             "no_runway_used_times_s": [r["failure_time_s"] for r in mine if r["runway_used_ft"] is None],
             "unsafe_while_other_safe": len(unsafe), "unsafe_times_s": unsafe,
-            "action_changed_by_replan": len(mine) - len(kept),
+            "action_changed_by_replan": sum(1 for r in mine if r["flown_action"] != r["advised_action"]),
             "max_error_ft": max(errors) if errors else None, "outside_target": len(outside),
             "outside_times_s": outside, "not_possible_advised": sum(1 for r in kept if r["advised_runway_ft"] is None
                                                                     or not math.isfinite(r["advised_runway_ft"]))}
