@@ -254,6 +254,18 @@ def test_runway_planned_against_used(cto):
     assert runway["margin_ft"] == pytest.approx(900.0 - 495.6)
 
 
+def test_a_recording_without_the_climb_out_takes_the_crossing_of_the_screen_height_and_says_so(tmp_path):
+    def never_climbing_out(k):
+        values = cto_state(k)
+        return dict(values, phase=3) if values["phase"] == 6 else values  # the CTO phase to the end
+
+    result = analyze(read_bag(write_bag(tmp_path / "no_climb_out", dict(CTO, state=never_climbing_out,
+                                                                          reference=cto_reference))))
+    runway = result["runway"]
+    assert runway["used_ft"] == pytest.approx(495.0) and runway["used_at_time_s"] == pytest.approx(8.25)
+    assert any("never reached its climb-out" in note for note in result["notes"]), result["notes"]
+
+
 def test_tracking_error_against_the_known_offsets(cto):
     tracking = cto["tracking"]
     assert tracking["samples"] == 151  # 7.00 to 10.00 s
