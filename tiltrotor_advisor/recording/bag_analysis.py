@@ -232,7 +232,8 @@ def _runway(recording: RecordedRun, problem: str | None, failed_at: int | None, 
         # the tests): the first state of CLIMB_OUT, where the screen height and the climb-out rate both hold on
         # the CTO; a crossing of the screen height in the pilot delay, before the aircraft settles into its
         # climb, is not the end of the takeoff
-        climbed_out = _first(states["phase"][failed_at:] == codes.value(codes.phases, "CLIMB_OUT"))
+        climbed_out = _first((states["phase"][failed_at:] == codes.value(codes.phases, "CLIMB_OUT"))
+                             & (states["height_ft"][failed_at:] >= SCREEN_HEIGHT_FT - 1e-6))  # not below it
         crossing = _crossing(states, "height_ft", SCREEN_HEIGHT_FT, failed_at)
         if climbed_out is not None:
             runway["used_ft"] = float(states["distance_ft"][failed_at + climbed_out])
