@@ -90,9 +90,9 @@ def summarise(records: list, wall: float, step_s: float, jobs: int) -> dict:
         outside = [r["failure_time_s"] for r in kept if r["advised_runway_ft"] is not None
                    and math.isfinite(r["advised_runway_ft"]) and abs(r["advised_runway_ft"] - r["runway_used_ft"])
                    > max(ERROR_TARGET[0] * r["runway_used_ft"], ERROR_TARGET[1])]
+        unmeasured = [r["failure_time_s"] for r in mine if r["runway_used_ft"] is None]
         figures["by_aircraft"][label] = {
-            "failures": len(mine), "no_runway_used": sum(1 for r in mine if r["runway_used_ft"] is None),
-            "no_runway_used_times_s": [r["failure_time_s"] for r in mine if r["runway_used_ft"] is None],
+            "failures": len(mine), "no_runway_used": len(unmeasured), "no_runway_used_times_s": unmeasured,
             "unsafe_while_other_safe": len(unsafe), "unsafe_times_s": unsafe,
             "action_changed_by_replan": sum(1 for r in mine if r["flown_action"] != r["advised_action"]),
             "max_error_ft": max(errors) if errors else None, "outside_target": len(outside),

@@ -234,7 +234,7 @@ def _runway(recording: RecordedRun, problem: str | None, failed_at: int | None, 
         # climb, is not the end of the takeoff
         climbed_out = _first((states["phase"][failed_at:] == codes.value(codes.phases, "CLIMB_OUT"))
                              & (states["height_ft"][failed_at:] >= SCREEN_HEIGHT_FT - 1e-6))  # not below it
-        crossing = _crossing(states, "height_ft", SCREEN_HEIGHT_FT, failed_at)
+        crossing = None if climbed_out is not None else _crossing(states, "height_ft", SCREEN_HEIGHT_FT, failed_at)
         if climbed_out is not None:
             runway["used_ft"] = float(states["distance_ft"][failed_at + climbed_out])
             runway["used_at_time_s"] = float(states["time_s"][failed_at + climbed_out])
